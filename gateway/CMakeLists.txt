@@ -1,0 +1,1 @@
+pivot_add_subfolders()

@@ -1,0 +1,1 @@
+# IDL generation: see issue 2 (being written)
