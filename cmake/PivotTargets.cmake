@@ -26,13 +26,18 @@ function(pivot_test name)
 endfunction()
 
 # pivot_add_subfolders(): every sub-folder with a CMakeLists.txt is one library or
-# executable; adding a folder is enough to add it to the build.
+# executable; adding a folder is enough to add it to the build. Folders listed (relative to
+# the source root, e.g. "services/mcap") in the cache variable PIVOT_SKIP are left out, for
+# building part of the tree while another part is being written.
+set(PIVOT_SKIP "" CACHE STRING "folders to leave out of the build (semicolon list)")
 macro(pivot_add_subfolders)
   file(GLOB _pivot_children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
        ${CMAKE_CURRENT_SOURCE_DIR}/*)
   list(SORT _pivot_children)
   foreach(_pivot_child IN LISTS _pivot_children)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_pivot_child}/CMakeLists.txt)
+    file(RELATIVE_PATH _pivot_rel ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${_pivot_child})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_pivot_child}/CMakeLists.txt
+       AND NOT _pivot_rel IN_LIST PIVOT_SKIP)
       add_subdirectory(${_pivot_child})
     endif()
   endforeach()

@@ -1,0 +1,12 @@
+# pivot_mesh: the runtime every process links (participant from XML profiles, typed and raw
+# topics, lifecycle, heartbeat, signals, logging).
+add_library(pivot_mesh SHARED
+  src/domain.cc src/profiles.cc src/node.cc src/loop_stats.cc src/service.cc)
+target_include_directories(pivot_mesh PUBLIC include)
+target_link_libraries(pivot_mesh
+  PUBLIC pivot_idl fastrtps fastcdr CLI11::CLI11 spdlog::spdlog Threads::Threads
+  PRIVATE tinyxml2::tinyxml2)
+target_compile_definitions(pivot_mesh PRIVATE PIVOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+pivot_strict(pivot_mesh)
+
+pivot_test(mesh_unit_test SOURCES test/mesh_unit_test.cc LIBS pivot_mesh LABELS unit)

@@ -1,0 +1,210 @@
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include <pivot_idl/robot.h>
+#include <pivot_idl/robotPubSubTypes.h>
+
+#include "pivot/mesh/domain.h"
+#include "pivot/mesh/errors.h"
+#include "pivot/mesh/loop_stats.h"
+#include "pivot/mesh/node.h"
+#include "pivot/mesh/profiles.h"
+
+namespace pivot::mesh {
+namespace {
+
+// Private DDS domain of this test executable (see tests/README.md for the allocation).
+constexpr int kDomain = 11;
+
+std::string WriteTemp(const std::string& content) {
+  char path[] = "/tmp/pivot_profile_XXXXXX.xml";
+  int fd = mkstemps(path, 4);
+  EXPECT_GE(fd, 0);
+  EXPECT_EQ(write(fd, content.data(), content.size()), static_cast<ssize_t>(content.size()));
+  close(fd);
+  return path;
+}
+
+TEST(Domain, FlagBeatsEnvironmentBeatsDefault) {
+  unsetenv("PIVOT_DOMAIN");
+  EXPECT_EQ(ResolveDomain(std::nullopt), 0);
+  setenv("PIVOT_DOMAIN", "17", 1);
+  EXPECT_EQ(ResolveDomain(std::nullopt), 17);
+  EXPECT_EQ(ResolveDomain(5), 5);
+  setenv("PIVOT_DOMAIN", "abc", 1);
+  try {
+    ResolveDomain(std::nullopt);
+    FAIL() << "no error for PIVOT_DOMAIN=abc";
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("PIVOT_DOMAIN"), std::string::npos) << e.what();
+  }
+  setenv("PIVOT_DOMAIN", "400", 1);
+  EXPECT_THROW(ResolveDomain(std::nullopt), MeshError);
+  unsetenv("PIVOT_DOMAIN");
+}
+
+TEST(Profiles, ProjectDefaultIsValid) {
+  const std::string path = ResolveProfilePath("");
+  EXPECT_EQ(ValidateProfileFile(path), std::nullopt);
+  EXPECT_NO_THROW(LoadProfiles(path));
+}
+
+TEST(Profiles, MalformedXmlNamesFileAndLine) {
+  const std::string path = WriteTemp("<dds>\n<profiles>\n<participant profile_name=\"x\">\n</dds>\n");
+  auto problem = ValidateProfileFile(path);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->file, path);
+  EXPECT_GT(problem->line, 0);
+  EXPECT_NE(problem->ToString().find(path + ":"), std::string::npos);
+  EXPECT_THROW(LoadProfiles(path), MeshError);
+  std::remove(path.c_str());
+}
+
+TEST(Profiles, UnknownElementAndBadKindAreReportedWithTheirLine) {
+  const std::string unknown = WriteTemp(
+      "<dds>\n  <profiles>\n    <data_writer profile_name=\"w\">\n      <qos>\n"
+      "        <reliabilty><kind>RELIABLE</kind></reliabilty>\n      </qos>\n"
+      "    </data_writer>\n  </profiles>\n</dds>\n");
+  auto problem = ValidateProfileFile(unknown);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->line, 5);
+  EXPECT_NE(problem->message.find("reliabilty"), std::string::npos) << problem->message;
+
+  const std::string bad_kind = WriteTemp(
+      "<dds>\n  <profiles>\n    <data_reader profile_name=\"r\">\n      <qos>\n"
+      "        <durability>\n          <kind>SOMETIMES</kind>\n        </durability>\n"
+      "      </qos>\n    </data_reader>\n  </profiles>\n</dds>\n");
+  problem = ValidateProfileFile(bad_kind);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->line, 6);
+  EXPECT_NE(problem->message.find("TRANSIENT_LOCAL"), std::string::npos) << problem->message;
+
+  const std::string bad_depth = WriteTemp(
+      "<dds><profiles><data_reader profile_name=\"r\"><topic>\n<historyQos><kind>KEEP_LAST</kind>"
+      "<depth>-3</depth></historyQos></topic></data_reader></profiles></dds>\n");
+  problem = ValidateProfileFile(bad_depth);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->line, 2);
+  for (const auto& p : {unknown, bad_kind, bad_depth}) std::remove(p.c_str());
+}
+
+TEST(Profiles, MissingFileIsAnError) {
+  EXPECT_THROW(ResolveProfilePath("/nonexistent/profile.xml"), MeshError);
+  ASSERT_TRUE(ValidateProfileFile("/nonexistent/profile.xml").has_value());
+}
+
+TEST(LoopStats, PercentileByNearestRank) {
+  std::vector<double> v;
+  for (int i = 1; i <= 100; ++i) v.push_back(i);
+  EXPECT_DOUBLE_EQ(Percentile(v, 50), 50);
+  EXPECT_DOUBLE_EQ(Percentile(v, 99), 99);
+  EXPECT_DOUBLE_EQ(Percentile(v, 100), 100);
+  EXPECT_DOUBLE_EQ(Percentile({}, 99), 0);
+}
+
+TEST(LoopStats, CountsCyclesAndOverruns) {
+  LoopMonitor monitor(std::chrono::microseconds(100));
+  for (int i = 0; i < 5; ++i) {
+    monitor.BeginCycle();
+    if (i == 2) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    monitor.EndCycle();
+  }
+  const auto s = monitor.Snapshot();
+  EXPECT_EQ(s.cycles, 5u);
+  EXPECT_EQ(s.overruns, 1u);
+  EXPECT_GE(s.work_p99_us, 2000.0);
+}
+
+Node::Options TestNodeOptions(const std::string& name) {
+  Node::Options o;
+  o.name = name;
+  o.domain = kDomain;
+  o.profile_path = ResolveProfilePath("");
+  return o;
+}
+
+TEST(Node, TypedAndRawReadersSeeTheSameSamples) {
+  Node a(TestNodeOptions("writer"));
+  Node b(TestNodeOptions("reader"));
+  Node raw_node(TestNodeOptions("raw_reader"));
+  std::mutex mutex;
+  std::vector<pivot::robot::JointCommand> typed;
+  std::vector<RawSample> raw;
+  b.CreateReader<pivot::robot::JointCommandPubSubType>(
+      "pivot/test/command", profile::kStream,
+      [&](const pivot::robot::JointCommand& c, const SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        typed.push_back(c);
+      });
+  RawTypeInfo info;
+  info.type_name = "pivot::robot::JointCommand";
+  raw_node.CreateRawReader("pivot/test/command", info, profile::kRecord,
+                    [&](const RawSample& s, const SampleMeta&) {
+                      std::lock_guard<std::mutex> lock(mutex);
+                      raw.push_back(s);
+                    });
+  auto& writer = a.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/command",
+                                                                     profile::kStream);
+  ASSERT_TRUE(writer.WaitForReaders(2, std::chrono::seconds(20)));
+  for (uint64_t k = 0; k < 10; ++k) {
+    pivot::robot::JointCommand c;
+    c.step(k);
+    c.stamp(0.005 * static_cast<double>(k));
+    c.q()[3] = 0.1 * static_cast<double>(k);
+    ASSERT_TRUE(writer.Write(c));
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (typed.size() == 10 && raw.size() == 10) break;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "samples did not arrive";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  for (uint64_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(typed[k].step(), k);
+    EXPECT_DOUBLE_EQ(typed[k].q()[3], 0.1 * static_cast<double>(k));
+    // Raw bytes: 4-byte encapsulation header (CDR little endian) then the step field.
+    ASSERT_GE(raw[k].bytes.size(), 12u);
+    EXPECT_EQ(raw[k].bytes[1], 0x01);
+    uint64_t step = 0;
+    std::memcpy(&step, raw[k].bytes.data() + 4, 8);
+    EXPECT_EQ(step, k);
+  }
+}
+
+TEST(Node, RawAndTypedUseOfOneTypeNeedTwoNodes) {
+  Node a(TestNodeOptions("both"));
+  a.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/z", profile::kStream);
+  RawTypeInfo info;
+  info.type_name = "pivot::robot::JointCommand";
+  EXPECT_THROW(a.CreateRawReader("pivot/test/z", info, profile::kRecord, nullptr), MeshError);
+}
+
+TEST(Node, TopicTypeMismatchIsRefused) {
+  Node a(TestNodeOptions("mismatch"));
+  a.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/x", profile::kStream);
+  EXPECT_THROW(a.CreateWriter<pivot::robot::RobotStatePubSubType>("pivot/test/x", profile::kStream),
+               MeshError);
+}
+
+TEST(Node, UnknownProfileIsRefusedWithItsName) {
+  Node a(TestNodeOptions("badprofile"));
+  try {
+    a.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/y", "no.such.profile");
+    FAIL();
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("no.such.profile"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace pivot::mesh
