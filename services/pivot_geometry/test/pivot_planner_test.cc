@@ -1,0 +1,207 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pivot/pivot_geometry/pivot_motion.h"
+#include "pivot/pivot_geometry/pivot_planner.h"
+
+namespace pivot::pivot_geometry {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+BoxGeometry PaperBox() { return BoxGeometry(0.2, 0.35, 1.2); }
+
+FloorPose Compose(const FloorPose& a, double dx, double dy, double dyaw) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return FloorPose{a.x + c * dx - s * dy, a.y + s * dx + c * dy, WrapAngle(a.yaw + dyaw)};
+}
+
+// Checks a plan independently of the planner's internals: re-predicts it, checks the bounds,
+// the primitive structure and the stepping rule.
+void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o) {
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_EQ(plan.status, PlanStatus::kOk);
+  const SequencePrediction pred = PredictSequence(box, plan.initial, plan.steps);
+  ASSERT_TRUE(pred.ok) << pred.error;
+  EXPECT_NEAR(pred.final_pose.x, plan.predicted_final.x, 1e-12);
+  EXPECT_NEAR(pred.final_pose.y, plan.predicted_final.y, 1e-12);
+  const double pos_err =
+      std::hypot(pred.final_pose.x - plan.target.x, pred.final_pose.y - plan.target.y);
+  const double yaw_err = std::abs(WrapAngle(pred.final_pose.yaw - plan.target.yaw));
+  EXPECT_LE(pos_err, 0.02);
+  EXPECT_LE(yaw_err, 0.05);
+  // The planner aims well inside the tolerance (10 %), not at its edge.
+  EXPECT_LE(pos_err, 0.1 * o.position_tolerance_m);
+  EXPECT_LE(yaw_err, 0.1 * o.yaw_tolerance_rad);
+
+  // Structure: incline, rotate, incline back on near vertices; bounded angles; steps only
+  // between primitives and only once the box moved more than D since the last step.
+  const auto& segs = pred.trajectory.segments();
+  FloorPose at_last_step = plan.initial;
+  // The paper's displacement (footprint centre) or the turn since the robot's last step.
+  auto needs_step = [&](const FloorPose& now) {
+    return std::hypot(now.x - at_last_step.x, now.y - at_last_step.y) >
+               o.step_trigger_distance_m ||
+           std::abs(WrapAngle(now.yaw - at_last_step.yaw)) > o.step_trigger_yaw_rad;
+  };
+  int primitives = 0;
+  bool prev_was_step = false;
+  for (size_t i = 0; i < segs.size();) {
+    const PivotStep& s = segs[i].step;
+    if (s.type == StepType::kStep) {
+      // A run of step items starts only after the box moved more than D.
+      if (!prev_was_step) {
+        EXPECT_TRUE(needs_step(segs[i].start.rest));
+      }
+      EXPECT_LE(std::abs(s.distance_m), o.max_step_length_m + 1e-12);
+      EXPECT_LE(std::abs(s.lateral_m), o.max_step_length_m + 1e-12);
+      EXPECT_LE(std::abs(s.turn_rad), o.max_step_turn_rad + 1e-12);
+      at_last_step = segs[i].start.rest;
+      prev_was_step = true;
+      ++i;
+      continue;
+    }
+    prev_was_step = false;
+    ASSERT_LE(i + 3, segs.size());
+    const Vertex v = s.vertex;
+    EXPECT_TRUE(v == Vertex::kNearRight || v == Vertex::kNearLeft);
+    EXPECT_EQ(segs[i].step.type, StepType::kIncline);
+    EXPECT_EQ(segs[i + 1].step.type, StepType::kRotate);
+    EXPECT_EQ(segs[i + 2].step.type, StepType::kIncline);
+    EXPECT_EQ(segs[i + 1].step.vertex, v);
+    EXPECT_EQ(segs[i + 2].step.vertex, v);
+    EXPECT_NEAR(std::abs(segs[i].step.angle_rad), o.incline_angle_rad, 1e-12);
+    EXPECT_LE(std::abs(segs[i + 1].step.angle_rad), o.max_rotate_rad + 1e-12);
+    EXPECT_GE(std::abs(segs[i + 1].step.angle_rad), o.min_rotate_rad * 0.999);
+    ++primitives;
+    i += 3;
+  }
+  EXPECT_EQ(primitives, plan.summary.primitives);
+  EXPECT_EQ(pred.robot_steps, plan.summary.robot_steps);
+  // At the end the box has not run away from the robot by more than D.
+  EXPECT_FALSE(needs_step(pred.final_pose));
+  EXPECT_NEAR(plan.summary.duration_s, pred.trajectory.duration(), 1e-9);
+}
+
+struct Goal {
+  FloorPose start;
+  double dx, dy, dyaw;  // relative to start, in the start box frame
+};
+
+void PrintTo(const Goal& g, std::ostream* os) {
+  *os << "start (" << g.start.x << ", " << g.start.y << ", " << g.start.yaw << ") move (" << g.dx
+      << ", " << g.dy << ", " << g.dyaw << ")";
+}
+
+class PlannerReaches : public ::testing::TestWithParam<Goal> {};
+
+TEST_P(PlannerReaches, WithinTolerance) {
+  const BoxGeometry box = PaperBox();
+  const Goal g = GetParam();
+  const FloorPose target = Compose(g.start, g.dx, g.dy, g.dyaw);
+  const PlannerOptions o;
+  const Plan plan = PlanPivotSequence(box, g.start, target, o);
+  CheckPlan(box, plan, o);
+  if (std::hypot(g.dx, g.dy) >= 0.2) {
+    EXPECT_GE(plan.summary.robot_steps, 1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    PivotGeometryPlanner, PlannerReaches,
+    ::testing::Values(Goal{FloorPose{0.4, 0.0, 0.0}, 0.3, 0.0, 0.0},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.2, 0.05, 0.2},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.0, 0.0, 0.5},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.0, 0.0, -0.5},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.0906, -0.0119, 0.0},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 1.0, 0.0, 0.0},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.5, -0.2, -0.4},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.0, 0.3, 0.0},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.05, 0.0, 0.0},
+                      Goal{FloorPose{0.4, 0.0, 0.0}, 0.4, 0.0, 3.0},
+                      Goal{FloorPose{1.0, -0.5, 2.0}, 0.6, 0.1, -0.3},
+                      Goal{FloorPose{-0.3, 0.2, -2.9}, 0.3, -0.05, 0.8}));
+
+TEST(PivotGeometryPlanner, Table2LikeGoalUsesFewPrimitives) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.4, 0.0, 0.0};
+  const Plan plan = PlanPivotSequence(box, start, Compose(start, 0.0906, -0.0119, 0.0));
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_LE(plan.summary.primitives, 3);
+}
+
+TEST(PivotGeometryPlanner, TrivialGoalNeedsNoSteps) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.4, 0.1, 0.2};
+  const Plan plan = PlanPivotSequence(box, start, Compose(start, 0.001, 0.0, 0.001));
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_TRUE(plan.steps.empty());
+}
+
+TEST(PivotGeometryPlanner, TighterAngleBoundsStillReach) {
+  const BoxGeometry box = PaperBox();
+  PlannerOptions o;
+  o.max_rotate_rad = 8.0 * kDeg;
+  o.incline_angle_rad = 8.0 * kDeg;
+  const FloorPose start{0.4, 0.0, 0.0};
+  const Plan plan = PlanPivotSequence(box, start, Compose(start, 0.3, 0.1, 0.3), o);
+  CheckPlan(box, plan, o);
+}
+
+TEST(PivotGeometryPlanner, RefusesBadInputsWithReasons) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.4, 0.0, 0.0};
+  struct Case {
+    const char* what;
+    FloorPose initial, target;
+    PlannerOptions options;
+    PlanStatus status;
+  };
+  PlannerOptions bad_options;
+  bad_options.max_rotate_rad = -1.0;
+  PlannerOptions nan_options;
+  nan_options.position_tolerance_m = std::nan("");
+  PlannerOptions few;
+  few.max_primitives = 3;
+  const std::vector<Case> cases = {
+      {"nan target", start, FloorPose{std::nan(""), 0, 0}, PlannerOptions(),
+       PlanStatus::kInvalidInput},
+      {"inf initial", FloorPose{0, INFINITY, 0}, start, PlannerOptions(),
+       PlanStatus::kInvalidInput},
+      {"backward", start, Compose(start, -0.3, 0.0, 0.0), PlannerOptions(), PlanStatus::kBehind},
+      {"behind-left", start, Compose(start, -0.05, 0.4, 0.0), PlannerOptions(),
+       PlanStatus::kBehind},
+      {"too far", start, Compose(start, 10.0, 0.0, 0.0), PlannerOptions(), PlanStatus::kTooFar},
+      {"too many primitives", start, Compose(start, 1.0, 0.0, 0.0), few, PlanStatus::kTooFar},
+      {"bad options", start, Compose(start, 0.3, 0.0, 0.0), bad_options,
+       PlanStatus::kInvalidOptions},
+      {"nan options", start, Compose(start, 0.3, 0.0, 0.0), nan_options,
+       PlanStatus::kInvalidOptions},
+  };
+  for (const Case& c : cases) {
+    const Plan plan = PlanPivotSequence(box, c.initial, c.target, c.options);
+    EXPECT_FALSE(plan.ok) << c.what;
+    EXPECT_EQ(plan.status, c.status) << c.what << ": " << PlanStatusName(plan.status) << " "
+                                     << plan.reason;
+    EXPECT_FALSE(plan.reason.empty()) << c.what;
+    EXPECT_TRUE(plan.steps.empty()) << c.what;
+  }
+}
+
+TEST(PivotGeometryPlanner, OptionsValidation) {
+  std::string why;
+  EXPECT_TRUE(PlannerOptions().IsValid(&why)) << why;
+  PlannerOptions o;
+  o.min_rotate_rad = o.max_rotate_rad;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("min_rotate_rad"), std::string::npos);
+  o = PlannerOptions();
+  o.step_trigger_distance_m = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("step_trigger_distance_m"), std::string::npos);
+  EXPECT_TRUE(SequenceOptions().IsValid(&why));
+}
+
+}  // namespace
+}  // namespace pivot::pivot_geometry
