@@ -1,0 +1,90 @@
+#include "pivot/mesh/health_monitor.h"
+
+#include "pivot/mesh/profiles.h"
+
+namespace pivot::mesh {
+
+using Status = ProcessHealth::Status;
+using Kind = HealthEvent::Kind;
+
+HealthMonitor::HealthMonitor(Node& node, std::chrono::milliseconds silence_timeout)
+    : timeout_(silence_timeout) {
+  node.CreateReader<pivot::health::HeartbeatPubSubType>(
+      "pivot/mesh/heartbeat", profile::kHeartbeat,
+      [this](const pivot::health::Heartbeat& beat, const SampleMeta&) { OnHeartbeat(beat); });
+}
+
+std::string HealthMonitor::KeyOf(const pivot::health::Heartbeat& beat) {
+  return beat.name().to_string() + "@" + beat.host().to_string() + ":" + std::to_string(beat.pid());
+}
+
+const char* HealthMonitor::StateName(pivot::health::LifecycleState state) {
+  switch (state) {
+    case pivot::health::STATE_UNCONFIGURED: return "unconfigured";
+    case pivot::health::STATE_INACTIVE: return "inactive";
+    case pivot::health::STATE_ACTIVE: return "active";
+    case pivot::health::STATE_FINALIZED: return "finalized";
+    case pivot::health::STATE_ERROR: return "error";
+  }
+  return "unknown";
+}
+
+void HealthMonitor::OnHeartbeat(const pivot::health::Heartbeat& beat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  const std::string key = KeyOf(beat);
+  auto it = processes_.find(key);
+  if (it == processes_.end()) {
+    ProcessHealth p;
+    p.last = beat;
+    p.last_seen = now;
+    p.status = beat.state() == pivot::health::STATE_FINALIZED ? Status::kExited : Status::kAlive;
+    processes_[key] = p;
+    pending_.push_back({Kind::kAppeared, p});
+    return;
+  }
+  ProcessHealth& p = it->second;
+  const bool state_changed = p.last.state() != beat.state();
+  p.last = beat;
+  p.last_seen = now;
+  if (beat.state() == pivot::health::STATE_FINALIZED) {
+    if (p.status != Status::kExited) {
+      p.status = Status::kExited;
+      pending_.push_back({Kind::kExited, p});
+    }
+    return;
+  }
+  if (p.status != Status::kAlive) {
+    p.status = Status::kAlive;
+    pending_.push_back({Kind::kAppeared, p});
+  } else if (state_changed) {
+    pending_.push_back({Kind::kStateChanged, p});
+  }
+}
+
+void HealthMonitor::ApplyTimeoutsLocked() {
+  const auto now = std::chrono::steady_clock::now();
+  for (auto& [key, p] : processes_) {
+    p.silent_s = std::chrono::duration<double>(now - p.last_seen).count();
+    if (p.status == Status::kAlive && now - p.last_seen > timeout_) {
+      p.status = Status::kDead;
+      pending_.push_back({Kind::kDied, p});
+    }
+  }
+}
+
+std::vector<HealthEvent> HealthMonitor::Poll() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ApplyTimeoutsLocked();
+  std::vector<HealthEvent> events;
+  events.swap(pending_);
+  return events;
+}
+
+std::map<std::string, ProcessHealth> HealthMonitor::Processes() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ApplyTimeoutsLocked();  // events stay queued for the caller of Poll()
+  return processes_;
+}
+
+}  // namespace pivot::mesh
