@@ -10,3 +10,8 @@ target_compile_definitions(pivot_mesh PRIVATE PIVOT_SOURCE_DIR="${CMAKE_SOURCE_D
 pivot_strict(pivot_mesh)
 
 pivot_test(mesh_unit_test SOURCES test/mesh_unit_test.cc LIBS pivot_mesh LABELS unit)
+
+# Benchmark (not a test): two-process round trip; figures in docs/PERFORMANCE.md.
+add_executable(bench_mesh_roundtrip bench/bench_mesh_roundtrip.cc)
+target_link_libraries(bench_mesh_roundtrip PRIVATE pivot_mesh)
+pivot_strict(bench_mesh_roundtrip)
