@@ -44,6 +44,16 @@ const char* StepTypeName(StepType t) {
   return "unknown";
 }
 
+bool ParseStepType(std::string_view name, StepType* t) {
+  for (StepType c : {StepType::kIncline, StepType::kRotate, StepType::kStep}) {
+    if (name == StepTypeName(c)) {
+      if (t != nullptr) *t = c;
+      return true;
+    }
+  }
+  return false;
+}
+
 PivotStep PivotStep::Incline(Vertex v, const Eigen::Vector3d& axis_box, double angle_rad,
                              double duration_s) {
   PivotStep s;

@@ -220,34 +220,48 @@ double RotateDuration(double beta, const PlannerOptions& o) {
 }
 
 // The items of a plan: incline - rotate - incline back per primitive, robot steps after a
-// primitive whenever the box has moved more than D (or turned more than the yaw trigger) since
-// the robot's last step; the steps restore the robot's stance relative to the box.
+// primitive whenever the box centre has moved more than D since the robot's last step or the
+// box yaw is more than the yaw trigger off the robot's heading; the steps put the robot back at
+// its offset behind the box centre.
 std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
                                  const std::vector<Vertex>& verts,
                                  const std::vector<double>& betas, const PlannerOptions& o) {
   std::vector<PivotStep> steps;
   steps.reserve(betas.size() * 4);
   const Eigen::Vector2d robot_body(o.robot_offset_x_m, o.robot_offset_y_m);
-  P2 p = s0, at_last_step = s0;
-  auto emit_steps = [&](const P2& from, const P2& to) {
-    const Eigen::Vector2d r0 = BodyPoint(from, robot_body), r1 = BodyPoint(to, robot_body);
-    const double dyaw = to.yaw - from.yaw;
-    const Eigen::Vector2d d_local = Rot(-from.yaw, r1 - r0);
+  P2 p = s0;
+  Eigen::Vector2d c_at_last_step = s0.c;
+  // Robot stance: mid-feet point and heading. The heading follows the box only when the box
+  // has turned away from it by more than half the yaw trigger, so the +-beta/2 sway of a
+  // straight waddle gives straight steps instead of a zig-zag of turning steps.
+  Eigen::Vector2d robot_pos = BodyPoint(s0, robot_body);
+  double robot_yaw = s0.yaw;
+  auto emit_steps = [&](const P2& box_now) {
+    const double yaw1 = std::abs(box_now.yaw - robot_yaw) > 0.5 * o.step_trigger_yaw_rad
+                            ? box_now.yaw : robot_yaw;
+    P2 stance;
+    stance.c = box_now.c;
+    stance.yaw = yaw1;
+    const Eigen::Vector2d r0 = robot_pos, r1 = BodyPoint(stance, robot_body);
+    const double dyaw = yaw1 - robot_yaw;
+    const Eigen::Vector2d d_local = Rot(-robot_yaw, r1 - r0);
     const int n = std::max(
         {1, static_cast<int>(std::ceil(std::abs(d_local.x()) / o.max_step_length_m)),
          static_cast<int>(std::ceil(std::abs(d_local.y()) / o.max_step_length_m)),
          static_cast<int>(std::ceil(std::abs(dyaw) / o.max_step_turn_rad))});
     Eigen::Vector2d prev_pos = r0;
-    double prev_yaw = from.yaw;
+    double prev_yaw = robot_yaw;
     for (int j = 1; j <= n; ++j) {
       const double f = static_cast<double>(j) / n;
       const Eigen::Vector2d pos = r0 + f * (r1 - r0);
-      const double yaw = from.yaw + f * dyaw;
+      const double yaw = robot_yaw + f * dyaw;
       const Eigen::Vector2d d = Rot(-prev_yaw, pos - prev_pos);
       steps.push_back(PivotStep::RobotStep(d.x(), o.step_duration_s, d.y(), yaw - prev_yaw));
       prev_pos = pos;
       prev_yaw = yaw;
     }
+    robot_pos = r1;
+    robot_yaw = yaw1;
   };
   for (size_t i = 0; i < betas.size(); ++i) {
     const Vertex v = verts[i];
@@ -259,11 +273,11 @@ std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
     steps.push_back(PivotStep::Incline(v, axis, -alpha, o.incline_duration_s));
     const Eigen::Vector3d vb = box.BottomVertex(v);
     p = Pivot(p, Eigen::Vector2d(vb.x(), vb.y()), beta, nullptr);
-    const double moved = (p.c - at_last_step.c).norm();
-    const double turned = std::abs(p.yaw - at_last_step.yaw);
+    const double moved = (p.c - c_at_last_step).norm();
+    const double turned = std::abs(p.yaw - robot_yaw);
     if (moved > o.step_trigger_distance_m || turned > o.step_trigger_yaw_rad) {
-      emit_steps(at_last_step, p);
-      at_last_step = p;
+      emit_steps(p);
+      c_at_last_step = p.c;
     }
   }
   return steps;

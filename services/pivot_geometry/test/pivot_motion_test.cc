@@ -49,6 +49,14 @@ TEST(PivotGeometryBox, VertexNamesAndPositions) {
     ASSERT_TRUE(ParseVertex(VertexName(v), &parsed));
     EXPECT_EQ(parsed, v);
   }
+  for (StepType t : {StepType::kIncline, StepType::kRotate, StepType::kStep}) {
+    StepType parsed = StepType::kStep;
+    ASSERT_TRUE(ParseStepType(StepTypeName(t), &parsed));
+    EXPECT_EQ(parsed, t);
+  }
+  StepType st = StepType::kRotate;
+  EXPECT_FALSE(ParseStepType("tilt", &st));
+  EXPECT_EQ(st, StepType::kRotate);
   Vertex untouched = Vertex::kNearLeft;
   EXPECT_FALSE(ParseVertex("NR", &untouched));
   EXPECT_EQ(untouched, Vertex::kNearLeft);

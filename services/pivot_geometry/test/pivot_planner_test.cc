@@ -38,12 +38,19 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
   // Structure: incline, rotate, incline back on near vertices; bounded angles; steps only
   // between primitives and only once the box moved more than D since the last step.
   const auto& segs = pred.trajectory.segments();
+  // Robot stance, integrated from the step items alone.
+  Eigen::Vector2d robot(plan.initial.x + std::cos(plan.initial.yaw) * o.robot_offset_x_m -
+                            std::sin(plan.initial.yaw) * o.robot_offset_y_m,
+                        plan.initial.y + std::sin(plan.initial.yaw) * o.robot_offset_x_m +
+                            std::cos(plan.initial.yaw) * o.robot_offset_y_m);
+  double robot_yaw = plan.initial.yaw;
   FloorPose at_last_step = plan.initial;
-  // The paper's displacement (footprint centre) or the turn since the robot's last step.
+  // The paper's displacement (footprint centre) since the last step, or the box yaw off the
+  // robot's heading.
   auto needs_step = [&](const FloorPose& now) {
     return std::hypot(now.x - at_last_step.x, now.y - at_last_step.y) >
                o.step_trigger_distance_m ||
-           std::abs(WrapAngle(now.yaw - at_last_step.yaw)) > o.step_trigger_yaw_rad;
+           std::abs(WrapAngle(now.yaw - robot_yaw)) > o.step_trigger_yaw_rad;
   };
   int primitives = 0;
   bool prev_was_step = false;
@@ -58,6 +65,8 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
       EXPECT_LE(std::abs(s.lateral_m), o.max_step_length_m + 1e-12);
       EXPECT_LE(std::abs(s.turn_rad), o.max_step_turn_rad + 1e-12);
       at_last_step = segs[i].start.rest;
+      robot += Eigen::Rotation2Dd(robot_yaw) * Eigen::Vector2d(s.distance_m, s.lateral_m);
+      robot_yaw += s.turn_rad;
       prev_was_step = true;
       ++i;
       continue;
@@ -81,6 +90,13 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
   EXPECT_EQ(pred.robot_steps, plan.summary.robot_steps);
   // At the end the box has not run away from the robot by more than D.
   EXPECT_FALSE(needs_step(pred.final_pose));
+  // The robot is still behind the box, about robot_offset away, facing it.
+  const Eigen::Vector2d to_box =
+      Eigen::Rotation2Dd(-robot_yaw) *
+      (Eigen::Vector2d(pred.final_pose.x, pred.final_pose.y) - robot);
+  EXPECT_NEAR(to_box.x(), -o.robot_offset_x_m, 0.1);
+  EXPECT_NEAR(to_box.y(), -o.robot_offset_y_m, 0.1);
+  EXPECT_LE(std::abs(WrapAngle(pred.final_pose.yaw - robot_yaw)), o.step_trigger_yaw_rad + 1e-9);
   EXPECT_NEAR(plan.summary.duration_s, pred.trajectory.duration(), 1e-9);
 }
 

@@ -20,6 +20,7 @@
 // targets twice.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,6 +35,8 @@ enum class StepType {
   kStep,     // robot steps; the box does not move
 };
 const char* StepTypeName(StepType t);  // "incline", "rotate", "step"
+// Parses the scenario spelling ("incline", "rotate", "step"); false (and *t untouched) otherwise.
+bool ParseStepType(std::string_view name, StepType* t);
 
 // Frame in which PivotStep::axis is expressed. kBox: the resting box frame (paper's reading,
 // the default). kWorld: the world frame (converted with the resting box yaw at step start).

@@ -16,9 +16,11 @@
 //      solution with the shortest execution time, removes primitives below min_rotate_rad and
 //      re-solves;
 //   3. inserts robot `step` items whenever, after a primitive, the footprint centre has moved
-//      more than D from where it was at the robot's last step (paper §3, Fig. 2) or the box has
-//      turned more than step_trigger_yaw_rad; the steps bring the robot back to its stance
-//      relative to the box.
+//      more than D from where it was at the robot's last step (paper §3, Fig. 2) or the box yaw
+//      is more than step_trigger_yaw_rad off the robot's heading. The steps put the robot's
+//      mid-feet point back at robot_offset behind the box centre; the robot's heading turns to
+//      the box yaw only when they differ by more than half the yaw trigger (so the sway of a
+//      straight waddle gives straight steps).
 // Targets behind the near face are refused (the near-vertex gait only walks forward).
 //
 // Plain C++ and Eigen: no DDS, no allocation contracts (planning is not on the control loop).
@@ -47,14 +49,15 @@ struct PlannerOptions {
   // footprint centre (the CoM projection) is more than this from where it was at the robot's
   // last step. Default 0.05 m.
   double step_trigger_distance_m = 0.05;
-  // Also step when the box yaw changed more than this since the last step, so a turn in place
+  // Also step when the box yaw is more than this off the robot's heading, so a turn in place
   // does not leave the arms twisted. Default 20 deg.
   double step_trigger_yaw_rad = 20.0 * M_PI / 180.0;
   double max_step_length_m = 0.10;              // per step item, forward and lateral
   double max_step_turn_rad = 20.0 * M_PI / 180.0;  // per step item
   double step_duration_s = 2.0;                 // per step item (one foot, then the other)
-  // Robot mid-feet point in the resting box frame (the robot faces the near face). Only used to
-  // express step items; default 0.45 m behind the box centre.
+  // Robot mid-feet point relative to the box centre, in the robot's heading frame, at the start
+  // and after every step (the robot faces the near face). Only used to express step items;
+  // default 0.45 m behind the box centre.
   double robot_offset_x_m = -0.45;
   double robot_offset_y_m = 0.0;
   // What the prediction must reach (the goal's tolerances). Defaults as the operator API.
