@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# CTest mcap_interop_node: write a small MCAP with the C++ writer, then open and decode it with
+# the npm packages @mcap/core and @foxglove/omgidl-serialization (decode.mjs).
+# Usage: run_interop.sh WRITER_EXE SOURCE_DIR WORK_DIR
+# Exit 77 (CTest skip) when node or npm is not installed.
+set -euo pipefail
+writer=$1 src=$2 work=$3
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "SKIP: node/npm not installed (Debian: apt-get install nodejs npm)"
+  exit 77
+fi
+mkdir -p "$work"
+"$writer" "$work/interop.mcap" "$work/expected.json"
+# node_modules lives next to package.json (git-ignored). Several build trees may run this test
+# at once, so the install is serialized with a lock.
+(
+  flock 9
+  if [ ! -d "$src/node_modules/@mcap/core" ] || [ ! -d "$src/node_modules/@foxglove/omgidl-serialization" ]; then
+    echo "installing npm packages (npm ci) in $src"
+    (cd "$src" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+) 9>"$src/.npm-install.lock"
+node "$src/decode.mjs" "$work/interop.mcap" "$work/expected.json"
