@@ -3,14 +3,17 @@
 // with its omgidl schema (@foxglove/omgidl-parser + @foxglove/omgidl-serialization), prints
 // the first message of each topic as JSON and compares all of them with EXPECTED.json.
 //
-// Usage: node decode.mjs FILE.mcap [EXPECTED.json]     exit 0 = all checks passed
+// Usage: node decode.mjs FILE.mcap [EXPECTED.json [prefix]]     exit 0 = all checks passed
+// With "prefix" the file may hold fewer messages per topic than EXPECTED (a recovered file),
+// but at least one, and those it holds must match the first expected ones.
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { crc32 } from "@foxglove/crc";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 import fs from "node:fs";
 
-const [file, expectedFile] = process.argv.slice(2);
+const [file, expectedFile, mode] = process.argv.slice(2);
+const prefix = mode === "prefix";
 if (!file) {
   console.error("usage: node decode.mjs FILE.mcap [EXPECTED.json]");
   process.exit(2);
@@ -108,8 +111,12 @@ if (expectedFile) {
   const expected = JSON.parse(fs.readFileSync(expectedFile, "utf8"));
   for (const [topic, list] of Object.entries(expected)) {
     const got = (decoded.get(topic) ?? []).map(jsonable);
-    check(got.length === list.length, `${topic}: ${got.length} messages, expected ${list.length}`);
-    list.forEach((want, k) => {
+    if (prefix) {
+      check(got.length >= 1 && got.length <= list.length, `${topic}: ${got.length} messages, expected 1..${list.length}`);
+    } else {
+      check(got.length === list.length, `${topic}: ${got.length} messages, expected ${list.length}`);
+    }
+    list.slice(0, prefix ? got.length : list.length).forEach((want, k) => {
       const g = got[k] ?? {};
       for (const [field, value] of Object.entries(want)) {
         if (field === "ft") {

@@ -21,3 +21,5 @@ mkdir -p "$work"
   fi
 ) 9>"$src/.npm-install.lock"
 node "$src/decode.mjs" "$work/interop.mcap" "$work/expected.json"
+# The file Recover() rebuilt from a cut copy opens and decodes too.
+node "$src/decode.mjs" "$work/interop.mcap.recovered.mcap" "$work/expected.json" prefix

@@ -5,12 +5,17 @@
 // (4-byte encapsulation header, then little-endian CDR). Also writes the expected field values
 // as JSON for the checker.
 //
+// It then cuts a copy of the file at 60 % of its size (as a killed recorder would leave it) and
+// repairs it with pivot::mcap::Recover into OUT.recovered.mcap, which must open the same way.
+//
 // Usage: mcap_interop_write OUT.mcap EXPECTED.json
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "pivot/mcap/recover.h"
 #include "pivot/mcap/writer.h"
 #include "pivot_idl_text/idl_text.h"
 #include "robot.h"
@@ -106,6 +111,18 @@ int main(int argc, char** argv) {
     std::printf("wrote %s: %llu messages in %u chunks, %llu bytes\n", argv[1],
                 static_cast<unsigned long long>(w.statistics().message_count),
                 w.statistics().chunk_count, static_cast<unsigned long long>(w.bytes_written()));
+
+    const std::string out = argv[1];
+    std::ifstream in(out, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(out + ".cut", std::ios::binary | std::ios::trunc)
+        .write(bytes.data(), std::streamsize(bytes.size() * 6 / 10));
+    const auto rs = pivot::mcap::Recover(out + ".cut", out + ".recovered.mcap");
+    std::printf("recovered %s: kept %llu messages in %llu chunks, discarded %llu bytes (%s)\n",
+                (out + ".recovered.mcap").c_str(),
+                static_cast<unsigned long long>(rs.messages_kept),
+                static_cast<unsigned long long>(rs.chunks_kept),
+                static_cast<unsigned long long>(rs.bytes_discarded), rs.stop_reason.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcap_interop_write: %s\n", e.what());
