@@ -281,7 +281,8 @@ class Decoder {
     if (len == 0) return Json(std::string());  // some writers send 0 for an empty string
     if (len > size_ - pos_) {
       pos_ -= 4;
-      Fail("string length " + std::to_string(len) + " runs past the end of the payload (" +
+      Fail("payload truncated or corrupt: string length " + std::to_string(len) +
+           " runs past the end of the payload (" +
            std::to_string(size_ - pos_ - 4) + " bytes left)");
     }
     const char* p = reinterpret_cast<const char*>(data_ + pos_);
