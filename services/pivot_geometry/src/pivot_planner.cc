@@ -350,7 +350,8 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
     return plan;
   };
   std::string why;
-  if (!o.IsValid(&why)) return reject(PlanStatus::kInvalidOptions, "invalid planner options: " + why);
+  if (!o.IsValid(&why))
+    return reject(PlanStatus::kInvalidOptions, "invalid planner options: " + why);
   if (!std::isfinite(initial.x) || !std::isfinite(initial.y) || !std::isfinite(initial.yaw))
     return reject(PlanStatus::kInvalidInput, "initial box pose has a non-finite number");
   if (!std::isfinite(target.x) || !std::isfinite(target.y) || !std::isfinite(target.yaw))
@@ -483,7 +484,8 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
   // The plan's own prediction is the reference (what scoring calls box.planned_final).
   const SequencePrediction pred = PredictSequence(box, initial, plan.steps);
   if (!pred.ok)
-    return reject(PlanStatus::kNoSolution, "internal error: planned sequence invalid: " + pred.error);
+    return reject(PlanStatus::kNoSolution,
+                  "internal error: planned sequence invalid: " + pred.error);
   plan.predicted_final = pred.final_pose;
   PlanSummary& sm = plan.summary;
   sm.position_error_m = std::hypot(pred.final_pose.x - target.x, pred.final_pose.y - target.y);

@@ -1,3 +1,4 @@
+#include <array>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -145,6 +146,19 @@ TEST(PivotGeometryPlanner, Table2LikeGoalUsesFewPrimitives) {
   const Plan plan = PlanPivotSequence(box, start, Compose(start, 0.0906, -0.0119, 0.0));
   ASSERT_TRUE(plan.ok) << plan.reason;
   EXPECT_LE(plan.summary.primitives, 3);
+}
+
+TEST(PivotGeometryPlanner, OtherBoxSizes) {
+  const PlannerOptions o;
+  for (const BoxGeometry& box : {BoxGeometry(0.6, 0.4, 0.8), BoxGeometry(0.3, 0.8, 1.0)}) {
+    const FloorPose start{0.5, 0.1, -0.2};
+    using Move = std::array<double, 3>;
+    for (const Move& m : {Move{0.8, 0.0, 0.0}, Move{0.3, -0.3, 0.6}, Move{0.0, 0.0, -1.0}}) {
+      SCOPED_TRACE(::testing::Message() << "box " << box.dx() << "x" << box.dy() << " move "
+                                        << m[0] << "," << m[1] << "," << m[2]);
+      CheckPlan(box, PlanPivotSequence(box, start, Compose(start, m[0], m[1], m[2]), o), o);
+    }
+  }
 }
 
 TEST(PivotGeometryPlanner, TrivialGoalNeedsNoSteps) {

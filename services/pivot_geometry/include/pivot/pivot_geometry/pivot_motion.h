@@ -19,6 +19,7 @@
 // ends) so consecutive primitives join smoothly and the controller can differentiate the hand
 // targets twice.
 
+#include <cmath>  // M_PI in option defaults
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,7 +48,8 @@ enum class AxisFrame { kBox, kWorld };
 struct PivotStep {
   StepType type = StepType::kStep;
   Vertex vertex = Vertex::kNearRight;            // incline / rotate: contact vertex nu
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // incline: horizontal; rotate: +-z. Any norm > 0
+  // incline: horizontal; rotate: +-z. Any norm > 0.
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   AxisFrame axis_frame = AxisFrame::kBox;
   double angle_rad = 0.0;   // right-handed about `axis`
   double duration_s = 0.0;  // incline/rotate: > 0. step: >= 0, 0 = SequenceOptions default

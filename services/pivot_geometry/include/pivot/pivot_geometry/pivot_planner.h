@@ -25,6 +25,7 @@
 //
 // Plain C++ and Eigen: no DDS, no allocation contracts (planning is not on the control loop).
 
+#include <cmath>  // M_PI in option defaults
 #include <string>
 #include <vector>
 
