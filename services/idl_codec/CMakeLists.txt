@@ -38,6 +38,7 @@ pivot_test(idl_codec_cdr_test SOURCES test/cdr_test.cc
   LIBS pivot_idl_codec pivot_idl pivot_idl_codec_test_types LABELS idl_codec TIMEOUT 60)
 pivot_test(idl_codec_tools_test SOURCES test/tools_test.cc
   LIBS pivot_idl_codec LABELS idl_codec TIMEOUT 60)
+target_compile_definitions(idl_codec_tools_test PRIVATE PIVOT_CODEC_TEST_IDL="${_codec_idl}")
 
 add_executable(bench_idl_codec bench/bench_idl_codec.cc)
 target_link_libraries(bench_idl_codec PRIVATE pivot_idl_codec pivot_idl benchmark::benchmark)
