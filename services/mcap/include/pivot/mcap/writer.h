@@ -95,6 +95,9 @@ class Writer {
   const Statistics& statistics() const;
   /// Bytes handed to the file so far (the open chunk excluded).
   uint64_t bytes_written() const { return file_offset_; }
+  /// Bytes of Message records in the open chunk (not yet in the file). bytes_written() +
+  /// open_chunk_bytes() approximates the final file size, e.g. to split recordings by size.
+  uint64_t open_chunk_bytes() const { return chunk_.size(); }
   /// Chunk records written so far.
   uint32_t chunks_written() const { return stats_.chunk_count; }
 
