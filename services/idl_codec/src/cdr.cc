@@ -261,7 +261,16 @@ class Decoder {
         }
         return Elements(*t.element, n);
       }
-      case TypeKind::kArray: return Array(t, 0);
+      case TypeKind::kArray: {
+        // Refuse before allocating when even the smallest encoding cannot fit.
+        const uint64_t min = t.ElementCount() * MinWireSize(*t.element);
+        if (min > size_ - pos_) {
+          Fail("payload truncated: array needs at least " + std::to_string(min) +
+               " bytes at offset " + std::to_string(pos_) + ", only " +
+               std::to_string(size_ - pos_) + " left");
+        }
+        return Array(t, 0);
+      }
       case TypeKind::kStruct: {
         Json obj = Json::object();
         for (const Member* m : t.AllMembers()) {

@@ -1,6 +1,7 @@
 #include "pivot/idl_codec/csv.h"
 
 #include <charconv>
+#include <stdexcept>
 
 namespace pivot::idl_codec {
 
@@ -12,6 +13,10 @@ CsvFlattener::CsvFlattener(const Type& type, CsvOptions options) : options_(opti
 void CsvFlattener::Build(const Type& type, const std::string& name, std::vector<Step>* steps) {
   const Type& t = type.Resolved();
   auto leaf = [&](Leaf kind, const std::string& column_name) {
+    if (names_.size() >= options_.max_columns) {
+      throw std::invalid_argument("type flattens into more than " +
+                                  std::to_string(options_.max_columns) + " CSV columns");
+    }
     names_.push_back(column_name.empty() ? "value" : column_name);
     columns_.push_back({*steps, kind});
   };
@@ -27,6 +32,10 @@ void CsvFlattener::Build(const Type& type, const std::string& name, std::vector<
       // Walk every index tuple, outermost dimension first (row-major, as on the wire).
       std::vector<uint32_t> idx(t.dims.size(), 0);
       const uint64_t total = t.ElementCount();
+      if (total > options_.max_columns) {
+        throw std::invalid_argument("array '" + name + "' has " + std::to_string(total) +
+                                    " elements, more than max_columns");
+      }
       for (uint64_t k = 0; k < total; ++k) {
         std::string n = name;
         for (uint32_t i : idx) {

@@ -609,6 +609,15 @@ TEST(IdlCodecCdr, CorruptPayloadsAreErrorsNeverCrashes) {
   EXPECT_GT(errors, 0);  // some corruptions (lengths, counts, booleans) must be caught
 }
 
+TEST(IdlCodecCdr, HugeDeclaredSizesDoNotAllocate) {
+  const TypeRegistry reg = TypeRegistry::FromSources(
+      {{"h.idl", "struct H { double big[100000][100000]; }; struct S { sequence<double> s; };"}});
+  const Bytes tiny = {0x00, 0x01, 0x00, 0x00, 1, 2, 3, 4, 5, 6, 7, 8};
+  EXPECT_THROW(Decode(reg.Get("H"), tiny), CdrError);
+  const Bytes count = {0x00, 0x01, 0x00, 0x00, 0xff, 0xff, 0xff, 0xff, 0, 0, 0, 0};
+  EXPECT_THROW(Decode(reg.Get("S"), count), CdrError);
+}
+
 TEST(IdlCodecCdr, DecodeErrorsNameTheField) {
   const Type& type = Project().Get("pivot::robot::GroundTruth");
   Json sample = RandomSample(5).Of(type);

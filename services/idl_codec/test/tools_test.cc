@@ -235,6 +235,9 @@ TEST(IdlCodecCsv, SequencesStringsAndEnums) {
   CsvOptions small;
   small.max_sequence_columns = 1;
   EXPECT_EQ(CsvFlattener(type, small).ColumnNames()[2], "pts");
+  CsvOptions few;
+  few.max_columns = 5;
+  EXPECT_THROW(CsvFlattener(type, few), std::invalid_argument);
 }
 
 }  // namespace

@@ -23,11 +23,15 @@ struct CsvOptions {
   /// Bounded sequences up to this bound are expanded into per-element columns.
   size_t max_sequence_columns = 32;
   char separator = ',';
+  /// A type that would flatten into more columns than this is refused
+  /// (std::invalid_argument) instead of exhausting memory.
+  size_t max_columns = 100000;
 };
 
 class CsvFlattener {
  public:
-  /// `type` must outlive the flattener (it belongs to a TypeRegistry).
+  /// `type` must outlive the flattener (it belongs to a TypeRegistry). Throws
+  /// std::invalid_argument if the type has more than options.max_columns leaves.
   explicit CsvFlattener(const Type& type, CsvOptions options = {});
 
   const std::vector<std::string>& ColumnNames() const { return names_; }
