@@ -1,0 +1,170 @@
+// BulletBackend: HRP-2 + box + ground simulated with Bullet's Featherstone multibody (double
+// precision), implementing the RobotBackend interface.
+//
+// Model: the robot is built from the shared URDF (sim/models/hrp2.urdf) parsed with urdfdom.
+// Links joined by fixed joints are folded into their movable parent (masses, CoMs and inertias
+// combined exactly; collision shapes merged into one compound per body), giving a floating base
+// (`waist` and its fixed children) plus 30 revolute links in HRP-2 joint order.
+//
+// Time: physics at Options::physics_dt (1 ms); Advance() integrates one control period
+// (kControlPeriod = 5 ms, i.e. 5 substeps). Sensor values are averaged over the substeps of the
+// period (a real sensor's anti-alias filter does the same) and the sample is taken at its end.
+//
+// Servos: HRP-2 joints are stiff position servos. Each joint has a btMultiBodyJointMotor, an
+// implicit velocity constraint with target v* = v_ff + gain (q_ref - q) / dt whose impulse is
+// bounded by the URDF effort limit times dt. q_ref is interpolated linearly across the substeps
+// from the previous to the new target and v_ff is the target's rate (what a servo amplifier's
+// interpolator does with 200 Hz set-points). Being implicit it is stable at any stiffness, which
+// matters twice here: in stance an ankle holds up the whole 58 kg inverted pendulum (it needs far
+// more than m g h ~ 400 N m/rad) while in swing it moves a 2 kg foot; and explicit joint-space
+// PD torques on a chain couple into fast modes (a heavy joint's damper acting on a mode where its
+// distal joint counter-rotates sees only a light link) that go unstable at 1 kHz unless the gains
+// are far too soft for position control. (Tried and measured: explicit PD arms at 10 Hz
+// bandwidth oscillated at the shoulders and elbows.) The price is one solver row per joint.
+//
+// F/T sensors: a 6-axis sensor reports the wrench that the world applies, through contacts, to
+// the part of the robot beyond the sensor (the foot sole plate for the ankles, the hand and its
+// pad for the wrists), expressed at the sensor origin in sensor axes. It is summed from the
+// solver's contact impulses (normal and both friction directions) of every contact point on the
+// distal colliders, divided by dt. This is the reading of a real sensor after the usual
+// compensation of the distal mass's gravity and inertia (hrpsys' force-sensor offset removal),
+// so consumers can use it directly as the contact wrench.
+//
+// Thread-compatibility: one instance per thread; no global state (Bullet's contact callbacks
+// are not used).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "pivot/sim/robot_backend.h"
+
+namespace pivot {
+namespace sim {
+
+struct BoxOptions {
+  bool enabled = true;
+  // Edge lengths along the box frame's x (depth), y (width), z (height), m. Paper's box.
+  std::array<double, 3> size{{0.2, 0.35, 1.2}};
+  double mass = 3.0;  // kg
+  // CoM offset from the box's geometric centre, box axes, m.
+  std::array<double, 3> com_offset{{0.0, 0.0, 0.0}};
+  // Footprint centre x, y (world, m) and yaw (rad); the bottom face rests on z = 0.
+  // Default: centred 0.38 m in front of the mid-feet point, where the model's grasp posture
+  // (hands at 0.62 m, 0.35 m apart) puts the pads at mid-depth of the paper's box.
+  std::array<double, 3> pose{{0.38, 0.0, 0.0}};
+  // Box-floor Coulomb friction coefficient.
+  double friction = 0.5;
+};
+
+struct NoiseOptions {
+  // Zero-mean Gaussian noise, standard deviations. Drawn from one std::mt19937_64 seeded with
+  // `seed`, in a fixed order, so a seed and an input stream give a bit-identical output stream.
+  std::uint64_t seed = 1;
+  double force_std = 0.5;         // N, each F/T force axis
+  double torque_std = 0.02;       // N m, each F/T torque axis
+  double encoder_std = 1e-5;      // rad
+  double joint_velocity_std = 1e-3;  // rad/s
+  double joint_torque_std = 0.05;    // N m
+  double gyro_std = 1e-3;         // rad/s
+  double accel_std = 0.02;        // m/s^2
+  double orientation_std = 1e-4;  // rad, small-angle rotation noise on the IMU orientation
+};
+
+struct BulletOptions {
+  // URDF of the robot. Empty: DefaultUrdfPath().
+  std::string urdf_path;
+
+  double physics_dt = 0.001;  // s; kControlPeriod must be an integer multiple of it
+  double gravity = 9.81;      // m/s^2, along -z
+
+  // Sequential-impulse iterations per physics step. 20 keeps the servos and the foot contacts
+  // converged to well under the test tolerances while leaving room for contacts (DESIGN §10).
+  int solver_iterations = 20;
+
+  // Servo gain: fraction of the position error corrected per physics step, (0, 1]. 0.3 corrects
+  // an error with a ~3 ms time constant; 1 would try to remove it in one step and rings.
+  double servo_position_gain = 0.3;
+  // Scales the URDF effort limits used as servo torque limits.
+  double servo_torque_scale = 1.0;
+
+  // Joint posture the servos start with (also the initial configuration). The base is placed
+  // so the lower sole is on z = 0 with the mid-feet point at the world origin, base level.
+  std::array<double, kNumJoints> initial_q = HalfSittingPosture();
+
+  double foot_friction = 1.0;  // robot-floor Coulomb coefficient
+  // Rubber soles: stiffness (N/m) and damping (N s/m) of one sole in flat contact. Bullet
+  // applies them per contact point and a flat face contact has 4 points, so each point gets a
+  // quarter. 2e6 N/m sinks a half-sitting robot by ~0.14 mm and splits its weight evenly
+  // between the feet (a rigid contact leaves the split to the iterative solver's whims).
+  double foot_stiffness = 2e6;
+  double foot_damping = 2e4;
+
+  // Compliant hand pads: the body carrying r_hand_contact / l_hand_contact gets a soft contact
+  // with this stiffness (N/m) and damping (N s/m) of the whole pad in flat contact (split over
+  // the 4 points of a face contact, as for the soles) against anything it touches. 5000 N/m gives
+  // 5 mm of pad compression at the paper's 25 N grasp force, and with the paper's impedance
+  // parameters (m = 10 kg, c = 300 N s/m) a well damped closed loop (zeta ~ 0.67).
+  double pad_stiffness = 5000.0;
+  double pad_damping = 100.0;
+  double pad_friction = 1.0;  // pad-box Coulomb coefficient
+
+  // Collide every robot link with the floor and the box (true), or only feet and hands
+  // (false: cheaper; the robot then cannot land on its knees when it falls).
+  bool collide_all_links = true;
+
+  BoxOptions box;
+  NoiseOptions noise;
+
+  // Checks every field; on failure `why` names the field and the problem.
+  bool IsValid(std::string* why) const;
+};
+
+// env PIVOT_SOURCE_DIR + "/sim/models/hrp2.urdf", else the source tree this was built from.
+std::string DefaultUrdfPath();
+
+// Counters for health reporting.
+struct BulletSummary {
+  std::uint64_t physics_steps = 0;
+  int robot_contacts = 0;      // contact points on the robot, last physics step
+  int box_floor_contacts = 0;  // last physics step
+};
+
+class BulletBackend final : public RobotBackend {
+ public:
+  explicit BulletBackend(const BulletOptions& options);
+  ~BulletBackend() override;
+
+  const char* Name() const override { return "bullet"; }
+  bool Truth(TruthSample* truth) override;
+
+  const BulletOptions& options() const { return options_; }
+  BulletSummary summary() const;
+
+  // Index of a URDF link (any link, folded or not) for FramePose, or -1. Valid after Configure.
+  int FrameIndex(const std::string& link_name) const;
+  // World pose of a URDF link frame in the current simulation state. No allocation.
+  Pose FramePose(int frame_index) const;
+
+  // Robot total mass from the URDF, kg (after Configure).
+  double robot_mass() const;
+  // Simulated time, s.
+  double time() const;
+
+ protected:
+  bool OnConfigure(JointLimitsTable* limits, std::array<double, kNumJoints>* initial,
+                   std::string* error) override;
+  void OnRead(RobotSample* sample) override;
+  void OnTargets(const std::array<double, kNumJoints>& q) override;
+  bool OnAdvance() override;
+
+ private:
+  struct Impl;
+  BulletOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sim
+}  // namespace pivot
