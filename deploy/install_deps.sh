@@ -26,6 +26,11 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# Node.js runs the interoperability check against MCAP readers this project did not write
+# (@mcap/core). Any node >= 18 on PATH will do; otherwise take Debian's.
+if ! command -v node >/dev/null 2>&1; then missing+=(nodejs); fi
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
+
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi

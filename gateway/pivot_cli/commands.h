@@ -28,5 +28,6 @@ struct CliContext {
 void AddStatusCommand(CLI::App& app, CliContext& context);
 void AddTopicsCommand(CLI::App& app, CliContext& context);
 void AddLaunchCommand(CLI::App& app, CliContext& context);
+void AddEchoCommand(CLI::App& app, CliContext& context);
 
 }  // namespace pivot::cli

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   pivot::cli::AddStatusCommand(app, context);
   pivot::cli::AddTopicsCommand(app, context);
   pivot::cli::AddLaunchCommand(app, context);
+  pivot::cli::AddEchoCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -79,6 +79,20 @@ TEST(MeshMultiprocess, StatusSeesProcessesAndNoticesAKill) {
       60s))
       << "launch:\n" << launch.Output();
 
+  // Any project type prints as JSON lines, decoded from the IDL alone.
+  const auto echo = RunCommand({"pivot", "--domain", kDomain, "echo", "pivot/test/probe", "--count", "5"}, {}, 60s);
+  EXPECT_EQ(echo.exit_code, 0) << echo.output;
+  const auto samples = JsonLines(echo.output);
+  ASSERT_EQ(samples.size(), 5u) << echo.output;
+  for (const auto& sample : samples) {
+    EXPECT_GT(sample["step"].get<uint64_t>(), 0u);
+    EXPECT_EQ(sample["q"].size(), 30u);
+  }
+  const auto topics = RunCommand({"pivot", "--domain", kDomain, "topics", "--json"}, {}, 60s);
+  EXPECT_NE(topics.output.find(R"({"readers":1,"topic":"pivot/test/probe","type":"pivot::robot::JointCommand","writers":2})"),
+            std::string::npos)
+      << topics.output;
+
   // SIGKILL gives the victim no chance to say goodbye: only silence tells.
   const auto killed_at = std::chrono::steady_clock::now();
   ASSERT_EQ(kill(talker_b_pid, SIGKILL), 0);

@@ -1,0 +1,15 @@
+#pragma once
+// Raw DDS type descriptions for project types, from the IDL codec: the bridge between
+// pivot_idl_codec (no DDS) and pivot_mesh raw endpoints (no IDL knowledge).
+#include "pivot/idl_codec/idl_codec.h"
+#include "pivot/mesh/node.h"
+
+namespace pivot::cli {
+
+/// The project's types, parsed once from the embedded IDL.
+const pivot::idl_codec::TypeRegistry& ProjectTypes();
+
+/// Raw type info for a project struct: DDS name, keyed flag, maximum size and key hash.
+pivot::mesh::RawTypeInfo RawTypeFor(const pivot::idl_codec::Type& type);
+
+}  // namespace pivot::cli
