@@ -38,17 +38,23 @@ TEST(IdlParser, ParsesAllProjectIdl) {
   }
   EXPECT_GE(reg.Structs().size(), 15u);
 
+  // Looked up by name, so members added to idl/ later do not break this test.
   const Type& rs = reg.Get("pivot::robot::RobotState");
   EXPECT_EQ(rs.kind, TypeKind::kStruct);
-  ASSERT_EQ(rs.members.size(), 9u);
+  auto member = [](const Type& t, const std::string& name) -> const Member& {
+    for (const Member* m : t.AllMembers()) {
+      if (m->name == name) return *m;
+    }
+    throw std::runtime_error("no member " + name + " in " + t.name);
+  };
   EXPECT_EQ(rs.members[0].name, "step");
-  EXPECT_EQ(rs.members[0].type->kind, TypeKind::kUInt64);
-  EXPECT_EQ(rs.members[2].name, "q");
-  EXPECT_EQ(rs.members[2].type->kind, TypeKind::kArray);
-  EXPECT_EQ(rs.members[2].type->dims, std::vector<uint32_t>{30});
-  EXPECT_EQ(rs.members[2].type->element->kind, TypeKind::kFloat64);
-  EXPECT_EQ(rs.members[5].type->element, reg.Find("pivot::robot::Wrench"));
-  EXPECT_EQ(rs.members[8].type->kind, TypeKind::kBoolean);
+  EXPECT_EQ(member(rs, "step").type->kind, TypeKind::kUInt64);
+  const Type* q = member(rs, "q").type;
+  EXPECT_EQ(q->kind, TypeKind::kArray);
+  EXPECT_EQ(q->dims, std::vector<uint32_t>{30});
+  EXPECT_EQ(q->element->kind, TypeKind::kFloat64);
+  EXPECT_EQ(member(rs, "ft").type->element, reg.Find("pivot::robot::Wrench"));
+  EXPECT_EQ(member(rs, "holding").type->kind, TypeKind::kBoolean);
   EXPECT_FALSE(rs.HasKey());
   // Leading "::" is accepted; the DDS type name is what fastddsgen's setName() uses.
   EXPECT_EQ(reg.Find("::pivot::robot::RobotState"), &rs);
@@ -62,16 +68,25 @@ TEST(IdlParser, ParsesAllProjectIdl) {
   ASSERT_NE(hb_ptr, nullptr);
   const Type& hb = *hb_ptr;
   EXPECT_TRUE(hb.HasKey());
-  EXPECT_TRUE(hb.members[0].is_key);
-  EXPECT_TRUE(hb.members[1].is_key);
-  EXPECT_TRUE(hb.members[2].is_key);
-  EXPECT_FALSE(hb.members[3].is_key);
-  EXPECT_EQ(hb.members[0].type->kind, TypeKind::kString);
-  EXPECT_EQ(hb.members[0].type->bound, 64u);
-  EXPECT_EQ(hb.members[7].type->kind, TypeKind::kSequence);
-  EXPECT_EQ(hb.members[7].type->bound, 16u);
-  EXPECT_EQ(hb.members[7].type->element->ShortName(), "Counter");
+  EXPECT_TRUE(member(hb, "name").is_key);
+  EXPECT_TRUE(member(hb, "host").is_key);
+  EXPECT_TRUE(member(hb, "pid").is_key);
+  EXPECT_FALSE(member(hb, "state").is_key);
+  EXPECT_EQ(member(hb, "name").type->kind, TypeKind::kString);
+  EXPECT_EQ(member(hb, "name").type->bound, 64u);
+  const Type* counters = member(hb, "counters").type;
+  EXPECT_EQ(counters->kind, TypeKind::kSequence);
+  EXPECT_EQ(counters->bound, 16u);
+  EXPECT_EQ(counters->element->ShortName(), "Counter");
 
+  // The operator API is a public contract (DESIGN §3): exact members and order.
+  const Type& goal = reg.Get("pivot::api::GoalState");
+  std::vector<std::string> names;
+  for (const Member* m : goal.AllMembers()) names.push_back(m->name);
+  EXPECT_EQ(names, (std::vector<std::string>{"goal_id", "status", "reason", "box", "steps_done",
+                                             "steps_planned"}));
+  EXPECT_TRUE(goal.members[0].is_key);
+  EXPECT_EQ(goal.members[2].type->bound, 256u);
   const Type& gs = reg.Get("pivot::api::GoalStatus");
   ASSERT_EQ(gs.enumerators.size(), 6u);
   EXPECT_EQ(gs.enumerators[5].name, "GOAL_CANCELED");

@@ -95,45 +95,25 @@ void SchemaReparses(const TypeRegistry& reg) {
 TEST(IdlCodecSchema, EveryProjectSchemaReparsesToTheSameLayout) { SchemaReparses(Project()); }
 TEST(IdlCodecSchema, EveryTestSchemaReparsesToTheSameLayout) { SchemaReparses(TestTypes()); }
 
+// Structural, so members added to robot.idl later do not break it; the exact text format is
+// pinned by ModulesReopenAndConstantsFold on local IDL.
 TEST(IdlCodecSchema, RobotStateSchemaText) {
   const std::string schema = OmgIdlSchema(Project().Get("pivot::robot::RobotState"));
-  const std::string expected =
-      "module pivot {\n"
-      "  module robot {\n"
-      "    struct Vector3 {\n"
-      "      double x;\n"
-      "      double y;\n"
-      "      double z;\n"
-      "    };\n"
-      "    struct Wrench {\n"
-      "      pivot::robot::Vector3 force;\n"
-      "      pivot::robot::Vector3 torque;\n"
-      "    };\n"
-      "    struct Quaternion {\n"
-      "      double w;\n"
-      "      double x;\n"
-      "      double y;\n"
-      "      double z;\n"
-      "    };\n"
-      "    struct ImuSample {\n"
-      "      pivot::robot::Quaternion orientation;\n"
-      "      pivot::robot::Vector3 angular_velocity;\n"
-      "      pivot::robot::Vector3 linear_acceleration;\n"
-      "    };\n"
-      "    struct RobotState {\n"
-      "      unsigned long long step;\n"
-      "      double stamp;\n"
-      "      double q[30];\n"
-      "      double dq[30];\n"
-      "      double tau[30];\n"
-      "      pivot::robot::Wrench ft[4];\n"
-      "      pivot::robot::ImuSample imu;\n"
-      "      unsigned long long command_rejects;\n"
-      "      boolean holding;\n"
-      "    };\n"
-      "  };\n"
-      "};\n";
-  EXPECT_EQ(schema, expected);
+  EXPECT_EQ(schema.rfind("module pivot {\n  module robot {\n", 0), 0u) << schema;
+  const size_t vector3 = schema.find("    struct Vector3 {\n      double x;\n");
+  const size_t wrench = schema.find("    struct Wrench {\n");
+  const size_t state = schema.find("    struct RobotState {\n      unsigned long long step;\n");
+  ASSERT_NE(vector3, std::string::npos) << schema;
+  ASSERT_NE(wrench, std::string::npos) << schema;
+  ASSERT_NE(state, std::string::npos) << schema;
+  EXPECT_LT(vector3, wrench);
+  EXPECT_LT(wrench, state);
+  EXPECT_NE(schema.find("      double q[30];\n"), std::string::npos);
+  EXPECT_NE(schema.find("      pivot::robot::Wrench ft[4];\n"), std::string::npos);
+  EXPECT_NE(schema.find("      boolean holding;\n"), std::string::npos);
+  EXPECT_EQ(schema.find("GroundTruth"), std::string::npos);  // only what RobotState needs
+  const std::string tail = "    };\n  };\n};\n";
+  EXPECT_EQ(schema.substr(schema.size() - tail.size()), tail);
 }
 
 TEST(IdlCodecSchema, ModulesReopenAndConstantsFold) {
@@ -168,16 +148,18 @@ TEST(IdlCodecCsv, RobotStateColumnsAndRow) {
   const Type& type = Project().Get("pivot::robot::RobotState");
   const CsvFlattener csv(type);
   const std::vector<std::string>& cols = csv.ColumnNames();
-  ASSERT_EQ(cols.size(), 2u + 90u + 24u + 10u + 2u);
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    EXPECT_NE(it, cols.end()) << name;
+    return static_cast<size_t>(it - cols.begin());
+  };
   EXPECT_EQ(cols[0], "step");
   EXPECT_EQ(cols[1], "stamp");
-  EXPECT_EQ(cols[2], "q[0]");
-  EXPECT_EQ(cols[31], "q[29]");
-  EXPECT_EQ(cols[92], "ft[0].force.x");
-  EXPECT_EQ(cols[97], "ft[0].torque.z");
-  EXPECT_EQ(cols[115], "ft[3].torque.z");
-  EXPECT_EQ(cols[116], "imu.orientation.w");
-  EXPECT_EQ(cols.back(), "holding");
+  EXPECT_EQ(col("q[0]") + 29, col("q[29]"));
+  EXPECT_EQ(col("ft[0].force.x") + 5, col("ft[0].torque.z"));
+  EXPECT_EQ(col("ft[0].force.x") + 23, col("ft[3].torque.z"));
+  EXPECT_LT(col("ft[3].torque.z"), col("imu.orientation.w"));
+  EXPECT_EQ(std::count(cols.begin(), cols.end(), "holding"), 1);
   EXPECT_EQ(csv.Header().substr(0, 16), "step,stamp,q[0],");
 
   int counter = 0;
@@ -192,11 +174,11 @@ TEST(IdlCodecCsv, RobotStateColumnsAndRow) {
   ASSERT_EQ(cells.size(), cols.size());
   EXPECT_EQ(cells[0], "18446744073709551615");
   EXPECT_EQ(cells[1], "0.1");  // shortest form that reads back exactly
-  EXPECT_EQ(cells[2], "nan");
-  EXPECT_EQ(cells[3], "-inf");
-  EXPECT_EQ(cells[4], "1e-300");
-  EXPECT_EQ(std::stod(cells[92]), decoded["ft"][0]["force"]["x"].get<double>());
-  EXPECT_TRUE(cells.back() == "true" || cells.back() == "false");
+  EXPECT_EQ(cells[col("q[0]")], "nan");
+  EXPECT_EQ(cells[col("q[1]")], "-inf");
+  EXPECT_EQ(cells[col("q[2]")], "1e-300");
+  EXPECT_EQ(std::stod(cells[col("ft[0].force.x")]), decoded["ft"][0]["force"]["x"].get<double>());
+  EXPECT_EQ(cells[col("holding")], decoded["holding"].get<bool>() ? "true" : "false");
   // Same cells from the declaration-ordered form.
   const Bytes bytes = Encode(type, sample);
   EXPECT_EQ(csv.Cells(DecodeOrdered(type, bytes.data(), bytes.size())), cells);
