@@ -952,6 +952,11 @@ TypeRegistry TypeRegistry::FromProjectIdl() {
   return FromSources(sources);
 }
 
+const TypeRegistry& ProjectTypes() {
+  static const TypeRegistry registry = TypeRegistry::FromProjectIdl();
+  return registry;
+}
+
 namespace {
 std::string_view StripGlobal(std::string_view name) {
   if (name.substr(0, 2) == "::") name.remove_prefix(2);

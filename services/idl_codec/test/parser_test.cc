@@ -95,6 +95,11 @@ TEST(IdlParser, ParsesAllProjectIdl) {
   EXPECT_GT(gs.location.line, 0);
 }
 
+TEST(IdlParser, ProjectTypesIsParsedOnce) {
+  EXPECT_EQ(&ProjectTypes(), &ProjectTypes());
+  EXPECT_NE(ProjectTypes().Find("pivot::api::MoveBoxGoal"), nullptr);
+}
+
 TEST(IdlParser, UnknownTypeSuggestsQualifiedName) {
   const TypeRegistry reg = TypeRegistry::FromProjectIdl();
   try {

@@ -92,4 +92,8 @@ class TypeRegistry {
   std::vector<const Type*> named_;
 };
 
+/// The registry of the embedded project IDL, parsed once on first use (thread-safe; throws
+/// IdlError on first use if idl/*.idl does not parse, which the tests rule out).
+const TypeRegistry& ProjectTypes();
+
 }  // namespace pivot::idl_codec
