@@ -1,0 +1,20 @@
+# pivot_control: the algorithms of the 200 Hz pivoting control loop (paper §3-§5): force
+# averaging, impedance grasp (eqs. 1-2), static balance (eqs. 5-6), whole-body IK, resolved
+# momentum stepping, and the pivot state machine. Plain C++ on Eigen; no DDS types.
+add_library(pivot_control
+  src/force_averager.cc
+  src/impedance_grasp.cc
+  src/support_polygon.cc
+  src/static_balance.cc
+  src/whole_body_ik.cc
+  src/momentum_stepper.cc
+  src/pivot_controller.cc)
+target_include_directories(pivot_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(pivot_control PUBLIC pivot_robot_model pivot_pivot_geometry Eigen3::Eigen)
+pivot_strict(pivot_control)
+
+pivot_test(control_force_impedance_test
+  SOURCES test/force_impedance_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)
+#

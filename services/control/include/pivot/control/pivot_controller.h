@@ -1,0 +1,188 @@
+// The pivoting state machine of one pivot sequence (paper §3, Fig. 2), run at 200 Hz:
+//   kIdle -> kApproach (hands to pre-grasp poses beside the box faces)
+//         -> kGrasp (left hand on its face, position-controlled; right hand under the impedance
+//            law eq. (2) until both averaged normal forces are within tolerance of f_xd)
+//         -> kManipulate (hand targets = box pose of the predicted BoxTrajectory * grasp points,
+//            the right one displaced by the impedance output along the grasp normal; waist shift
+//            keeps p_s of eqs. (5)-(6) at the support centre)
+//         <-> kStep (a `step` item of the sequence, or the box more than D from the robot after a
+//            primitive: MomentumStepper step pair, hands held on the box)
+//         -> kRelease (hands back off the faces) -> kDone (hold).
+//   Any fault -> kFault: the last joint command is held (safe hold) until Reset().
+//
+// Real-time contract of Update(): no heap allocation, no locks, no blocking, no exceptions, bounded
+// time (a fixed number of IK iterations); checked by control_alloc_test and timed by
+// bench_control. LoadPlan() and the constructor allocate and must not run on the loop thread (or
+// only between cycles, never concurrently with Update()).
+//
+// The controller keeps its own reference robot (the warm-started IK configuration, feet on the
+// planned footholds) and commands its joint angles, as HRP-2's position-controlled stack does.
+// The measured configuration (joints + base estimate) gives the hand positions, the CoM and the
+// sensor orientation used for forces and the static balancing point.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "pivot/control/force_averager.h"
+#include "pivot/control/impedance_grasp.h"
+#include "pivot/control/momentum_stepper.h"
+#include "pivot/control/static_balance.h"
+#include "pivot/control/support_polygon.h"
+#include "pivot/control/whole_body_ik.h"
+#include "pivot/pivot_geometry/pivot_motion.h"
+#include "pivot/robot_model/kinematics.h"
+
+namespace pivot::control {
+
+enum class Phase { kIdle, kApproach, kGrasp, kManipulate, kStep, kRelease, kDone, kFault };
+const char* PhaseName(Phase p);
+
+struct ControllerOptions {
+  ImpedanceOptions impedance;    // right hand, eqs. (1)-(2)
+  BalanceOptions balance;        // waist shift
+  WholeBodyIkOptions ik;
+  StepperOptions stepper;
+  double dt = 0.005;             // control period [s]; must equal the dt of the parts
+  double gravity = 9.81;
+  double grasp_height = 0.62;    // contact height above the box bottom [m] (paper §5)
+  double approach_duration = 1.0;  // [s] hands from where they are to the pre-grasp poses
+  double approach_gap = 0.03;      // pre-grasp distance off each face [m]
+  double left_press_depth = 0.0;   // left hand position target into its face [m]
+  double grasp_force_tolerance = 3.0;  // |f - f_xd| for the grasp to count as settled [N]
+  double grasp_settle_time = 0.1;      // settled this long before manipulating [s]
+  double grasp_timeout = 3.0;          // [s] after the approach, else fault
+  double min_manipulation_force = 5.0; // either hand below this ... [N]
+  double force_loss_time = 0.25;       // ... for this long during manipulation: fault [s]
+  double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
+  double release_duration = 1.0;       // [s]
+  // Paper §3 rule: after a primitive, if the box footprint centre is more than D from where it
+  // was at the last step (projected on the robot heading), step by that distance (clamped to the
+  // stepper's max) unless the next sequence item is an explicit step. Default D = 0.05 m.
+  bool auto_step = true;
+  double step_trigger_distance = 0.05;
+  bool IsValid(std::string* why) const;
+};
+
+// Sensor inputs of one cycle.
+struct ControllerInputs {
+  double t = 0.0;  // mesh clock [s]
+  robot_model::JointVector q_measured = robot_model::JointVector::Zero();  // 30, HRP-2 order
+  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // waist pose estimate (world)
+  // 20-sample averaged wrist wrenches [fx fy fz tx ty tz] in the sensor frames (r_wrist_ft,
+  // l_wrist_ft axes): what the environment exerts on the robot, hand weight already removed.
+  // Only the forces are used; they act at the pad contact points.
+  Vector6d wrench_right = Vector6d::Zero();
+  Vector6d wrench_left = Vector6d::Zero();
+  // Box pose estimate (estimator); reported against the plan, not used for targets yet.
+  Eigen::Isometry3d box_estimate = Eigen::Isometry3d::Identity();
+  bool box_estimate_valid = false;
+};
+
+struct ControllerOutputs {
+  robot_model::JointVector q_command = robot_model::JointVector::Zero();  // 30, HRP-2 order
+  Phase phase = Phase::kIdle;
+  const char* message = "";         // fault reason / phase note (static string)
+  int segment_index = -1;           // current BoxTrajectory segment (-1 before manipulation)
+  double sequence_time = 0.0;       // trajectory clock [s] (stands still while stepping)
+  int steps_done = 0;               // step pairs completed
+  StepPhase step_phase = StepPhase::kIdle;
+  // Forces (normal components, >= 0 when pressing) [N] and the impedance state.
+  double right_force = 0.0;
+  double left_force = 0.0;
+  double impedance_position = 0.0;  // x_H [m]
+  // Balance.
+  Eigen::Vector2d p_s = Eigen::Vector2d::Zero();          // static balancing point (measured)
+  Eigen::Vector2d p_s_desired = Eigen::Vector2d::Zero();  // support polygon centre
+  double balance_margin = 0.0;      // p_s distance inside the support polygon [m]
+  double com_margin = 0.0;          // measured CoM distance inside the support polygon [m]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // measured CoM
+  Eigen::Vector2d com_reference = Eigen::Vector2d::Zero();
+  Eigen::Vector2d waist_offset = Eigen::Vector2d::Zero(); // balance CoM/waist shift
+  Eigen::Vector3d waist_shift = Eigen::Vector3d::Zero();  // reference waist - initial waist
+  // Hands: measured pad position vs target [m]; IK residual of the reference robot [m].
+  double right_hand_error = 0.0;
+  double left_hand_error = 0.0;
+  double ik_hand_error = 0.0;
+  Eigen::Vector3d right_hand_target = Eigen::Vector3d::Zero();
+  Eigen::Vector3d left_hand_target = Eigen::Vector3d::Zero();
+  // Box.
+  pivot_geometry::BoxPose3 box_planned;
+  double box_estimate_error = 0.0;  // |estimate - plan| position [m], 0 without an estimate
+};
+
+class PivotController {
+ public:
+  // Throws std::invalid_argument (reason in what()) for invalid options. The model must outlive
+  // the controller. Allocates: not on the loop thread.
+  PivotController(const robot_model::Model& model, const ControllerOptions& options);
+
+  // Sets the box and the sequence (PredictSequence; allocates). Allowed in kIdle, kDone or
+  // kFault (then the controller returns to kIdle at the next Reset). Returns false with a reason
+  // and changes nothing for a bad plan.
+  bool LoadPlan(const pivot_geometry::BoxGeometry& box, const pivot_geometry::FloorPose& initial,
+                const std::vector<pivot_geometry::PivotStep>& steps, std::string* why);
+  // Forgets the reference robot (re-initialised from the next measurement) and returns to kIdle
+  // (the plan is kept). Not real-time only in the sense that it must not race Update().
+  void Reset();
+  // Begins the sequence at the next Update (kIdle with a plan -> kApproach).
+  void Start() { start_requested_ = true; }
+
+  // One 5 ms cycle. Real-time (see the file comment).
+  void Update(const ControllerInputs& in, ControllerOutputs* out);
+
+  Phase phase() const { return phase_; }
+  bool has_plan() const { return has_plan_; }
+  const pivot_geometry::BoxTrajectory& trajectory() const { return trajectory_; }
+  const WholeBodyIk& ik() const { return ik_; }
+  const ControllerOptions& options() const { return options_; }
+
+ private:
+  void Fault(const char* why, ControllerOutputs* out);
+  void BoxGrasps(const pivot_geometry::BoxPose3& box, double press_right, double press_left);
+  void UpdateSupport();
+  bool StartStep(double forward, double lateral, double turn);
+
+  const robot_model::Model& model_;
+  ControllerOptions options_;
+  WholeBodyIk ik_;
+  ImpedanceGrasp impedance_;
+  WaistShiftController balance_;
+  MomentumStepper stepper_;
+  robot_model::Data meas_;  // FK of the measured configuration
+  robot_model::ConfigVector q_meas_;
+  int f_rwrist_, f_lwrist_;
+
+  // Plan.
+  bool has_plan_ = false;
+  pivot_geometry::BoxGeometry box_{0.2, 0.35, 1.2};
+  pivot_geometry::BoxTrajectory trajectory_;
+  Eigen::Vector3d grasp_r_box_ = Eigen::Vector3d::Zero(), grasp_l_box_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d hand_r_box_ = Eigen::Matrix3d::Identity(), hand_l_box_ = Eigen::Matrix3d::Identity();
+
+  // State.
+  Phase phase_ = Phase::kIdle;
+  bool initialised_ = false;
+  bool start_requested_ = false;
+  const char* message_ = "";
+  double t_phase_ = 0.0;
+  double seq_t_ = 0.0;
+  int step_segment_ = -1;   // segment whose step is running / done
+  int auto_step_after_ = -1;  // segment after which an automatic step ran
+  int steps_done_ = 0;
+  double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0;
+  Eigen::Vector2d box_at_last_step_ = Eigen::Vector2d::Zero();
+  WholeBodyTargets targets_;
+  Eigen::Isometry3d approach_r0_, approach_l0_;  // hand poses at the approach start
+  Eigen::Isometry3d release_r0_, release_l0_;
+  Eigen::Vector3d waist0_ = Eigen::Vector3d::Zero();
+  double waist_height_ = 0.649;
+  Eigen::Vector2d com_nominal_ = Eigen::Vector2d::Zero();  // support centre (CoM target w/o forces)
+  SupportPolygon support_;
+  robot_model::JointVector last_command_ = robot_model::JointVector::Zero();
+};
+
+}  // namespace pivot::control

@@ -1,0 +1,438 @@
+#include "pivot/control/pivot_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace pivot::control {
+
+using pivot_geometry::BoxPose3;
+using pivot_geometry::MinJerk;
+using pivot_geometry::StepType;
+using robot_model::ConfigVector;
+using robot_model::kNumJoints;
+
+namespace {
+
+Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
+  x.translation() = (1.0 - s) * a.translation() + s * b.translation();
+  x.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return x;
+}
+
+double Yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
+
+}  // namespace
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kIdle: return "idle";
+    case Phase::kApproach: return "approach";
+    case Phase::kGrasp: return "grasp";
+    case Phase::kManipulate: return "manipulate";
+    case Phase::kStep: return "step";
+    case Phase::kRelease: return "release";
+    case Phase::kDone: return "done";
+    case Phase::kFault: return "fault";
+  }
+  return "?";
+}
+
+bool ControllerOptions::IsValid(std::string* why) const {
+  std::ostringstream err;
+  std::string sub;
+  if (!impedance.IsValid(&sub)) err << sub;
+  if (!balance.IsValid(&sub)) err << sub;
+  if (!ik.IsValid(&sub)) err << sub;
+  if (!stepper.IsValid(&sub)) err << sub;
+  if (!(std::isfinite(dt) && dt > 0.0)) err << "ControllerOptions.dt must be > 0; ";
+  const double eps = 1e-12;
+  if (std::abs(impedance.dt - dt) > eps || std::abs(balance.dt - dt) > eps ||
+      std::abs(ik.dt - dt) > eps || std::abs(stepper.dt - dt) > eps)
+    err << "ControllerOptions: impedance/balance/ik/stepper dt must equal dt; ";
+  if (!(gravity > 0.0 && std::isfinite(gravity))) err << "ControllerOptions.gravity must be > 0; ";
+  if (!(std::isfinite(grasp_height) && grasp_height > 0.0)) err << "ControllerOptions.grasp_height must be > 0; ";
+  auto pos = [&](double v, const char* name) {
+    if (!(std::isfinite(v) && v > 0.0)) err << "ControllerOptions." << name << " must be > 0; ";
+  };
+  pos(approach_duration, "approach_duration");
+  pos(approach_gap, "approach_gap");
+  pos(grasp_force_tolerance, "grasp_force_tolerance");
+  pos(grasp_timeout, "grasp_timeout");
+  pos(force_loss_time, "force_loss_time");
+  pos(balance_fault_time, "balance_fault_time");
+  pos(release_duration, "release_duration");
+  pos(step_trigger_distance, "step_trigger_distance");
+  if (!(std::isfinite(grasp_settle_time) && grasp_settle_time >= 0.0))
+    err << "ControllerOptions.grasp_settle_time must be >= 0; ";
+  if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
+    err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
+  if (!(std::isfinite(min_manipulation_force) && min_manipulation_force >= 0.0))
+    err << "ControllerOptions.min_manipulation_force must be >= 0; ";
+  if (why != nullptr) *why = err.str();
+  return err.str().empty();
+}
+
+namespace {
+const ControllerOptions& Checked(const ControllerOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  return o;
+}
+}  // namespace
+
+PivotController::PivotController(const robot_model::Model& model, const ControllerOptions& options)
+    : model_(model),
+      options_(Checked(options)),
+      ik_(model, options.ik),
+      impedance_(options.impedance),
+      balance_(options.balance),
+      stepper_(options.stepper),
+      meas_(model),
+      q_meas_(ConfigVector::Zero()),
+      f_rwrist_(model.FrameIndex("r_wrist_ft")),
+      f_lwrist_(model.FrameIndex("l_wrist_ft")) {
+  // Pad orientation in the box frame (paper grasp): pad x along box z (up), pad z (outward pad
+  // normal) along the pressing direction, +y_box for the right hand on the -y face, -y_box for
+  // the left hand.
+  hand_r_box_ << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  hand_l_box_ << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  approach_r0_ = approach_l0_ = release_r0_ = release_l0_ = Eigen::Isometry3d::Identity();
+  // Preallocated support polygon state.
+  support_.Clear();
+}
+
+bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
+                               const pivot_geometry::FloorPose& initial,
+                               const std::vector<pivot_geometry::PivotStep>& steps, std::string* why) {
+  auto fail = [&](const std::string& w) {
+    if (why != nullptr) *why = w;
+    return false;
+  };
+  if (phase_ != Phase::kIdle && phase_ != Phase::kDone && phase_ != Phase::kFault)
+    return fail(std::string("LoadPlan: refused while ") + PhaseName(phase_));
+  if (options_.grasp_height >= box.dz())
+    return fail("LoadPlan: grasp_height is not below the box top");
+  for (size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i].type != StepType::kStep) continue;
+    if (!std::isfinite(steps[i].distance_m) || !std::isfinite(steps[i].lateral_m) ||
+        !std::isfinite(steps[i].turn_rad) ||
+        std::abs(steps[i].distance_m) > options_.stepper.max_step_length ||
+        std::abs(steps[i].lateral_m) > options_.stepper.max_step_length ||
+        std::abs(steps[i].turn_rad) > options_.stepper.max_turn)
+      return fail("LoadPlan: step " + std::to_string(i) + " is not finite or beyond the stepper's limits");
+  }
+  pivot_geometry::SequencePrediction pred = PredictSequence(box, initial, steps);
+  if (!pred.ok) return fail("LoadPlan: " + pred.error);
+  box_ = box;
+  trajectory_ = std::move(pred.trajectory);
+  grasp_r_box_ = box.GraspPoint(true, options_.grasp_height);
+  grasp_l_box_ = box.GraspPoint(false, options_.grasp_height);
+  has_plan_ = true;
+  if (why != nullptr) why->clear();
+  return true;
+}
+
+void PivotController::Reset() {
+  initialised_ = false;
+  phase_ = Phase::kIdle;
+  start_requested_ = false;
+  message_ = "";
+  t_phase_ = seq_t_ = 0.0;
+  step_segment_ = auto_step_after_ = -1;
+  steps_done_ = 0;
+  settled_ = force_low_ = balance_bad_ = 0.0;
+}
+
+void PivotController::Fault(const char* why, ControllerOutputs* out) {
+  phase_ = Phase::kFault;
+  message_ = why;
+  out->q_command = last_command_;
+}
+
+void PivotController::BoxGrasps(const BoxPose3& box, double press_right, double press_left) {
+  const Eigen::Vector3d n_r = box.rotation * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d n_l = -n_r;
+  targets_.right_hand.translation() = box * grasp_r_box_ + press_right * n_r;
+  targets_.right_hand.linear() = box.rotation * hand_r_box_;
+  targets_.left_hand.translation() = box * grasp_l_box_ + press_left * n_l;
+  targets_.left_hand.linear() = box.rotation * hand_l_box_;
+}
+
+void PivotController::UpdateSupport() {
+  support_.Clear();
+  const StepperOptions& so = options_.stepper;
+  const bool stepping = phase_ == Phase::kStep;
+  if (!stepping || stepper_.targets().right_support)
+    support_.AddFoot(targets_.right_foot, so.sole_length, so.sole_width);
+  if (!stepping || stepper_.targets().left_support)
+    support_.AddFoot(targets_.left_foot, so.sole_length, so.sole_width);
+  support_.Build();
+}
+
+bool PivotController::StartStep(double forward, double lateral, double turn) {
+  const char* why = "";
+  if (!stepper_.Start(targets_.right_foot, targets_.left_foot, forward, lateral, turn, &why)) {
+    message_ = why;
+    return false;
+  }
+  phase_ = Phase::kStep;
+  t_phase_ = 0.0;
+  return true;
+}
+
+void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out) {
+  const ControllerOptions& o = options_;
+  const double dt = o.dt;
+  // --- Measured configuration.
+  const bool finite = std::isfinite(in.t) && in.q_measured.allFinite() &&
+                      in.base_pose.matrix().allFinite() && in.wrench_right.allFinite() &&
+                      in.wrench_left.allFinite();
+  if (finite) {
+    q_meas_.head<3>() = in.base_pose.translation();
+    const Eigen::Quaterniond qb(in.base_pose.linear());
+    q_meas_[3] = qb.w();
+    q_meas_[4] = qb.x();
+    q_meas_[5] = qb.y();
+    q_meas_[6] = qb.z();
+    q_meas_.tail<kNumJoints>() = in.q_measured;
+    robot_model::ForwardKinematics(model_, q_meas_, &meas_);
+  }
+  if (!initialised_) {
+    if (!finite) {
+      out->phase = phase_ = Phase::kFault;
+      out->message = message_ = "non-finite first measurement";
+      return;
+    }
+    ik_.Reset(q_meas_);
+    targets_.right_foot = ik_.FramePose(ik_.right_foot_frame());
+    targets_.left_foot = ik_.FramePose(ik_.left_foot_frame());
+    targets_.right_hand = ik_.FramePose(ik_.right_hand_frame());
+    targets_.left_hand = ik_.FramePose(ik_.left_hand_frame());
+    targets_.track_right_hand = targets_.track_left_hand = true;
+    waist0_ = ik_.FramePose(ik_.waist_frame()).translation();
+    waist_height_ = waist0_.z();
+    targets_.waist_height = waist_height_;
+    targets_.heading = Yaw(ik_.FramePose(ik_.waist_frame()).linear());
+    UpdateSupport();
+    com_nominal_ = support_.Centroid();
+    targets_.com_reference = ik_.com().head<2>();
+    balance_.Reset();
+    last_command_ = q_meas_.tail<kNumJoints>();
+    initialised_ = true;
+  }
+  if (phase_ == Phase::kFault) {
+    out->q_command = last_command_;
+  } else if (!finite) {
+    Fault("non-finite input (joints, base pose or wrench)", out);
+  }
+
+  // --- Forces: world force on the robot at each pad; normal force = -F . pad normal.
+  const Eigen::Vector3d F_r = meas_.frame_pose[f_rwrist_].linear() * in.wrench_right.head<3>();
+  const Eigen::Vector3d F_l = meas_.frame_pose[f_lwrist_].linear() * in.wrench_left.head<3>();
+  const Eigen::Isometry3d& pad_r = meas_.frame_pose[ik_.right_hand_frame()];
+  const Eigen::Isometry3d& pad_l = meas_.frame_pose[ik_.left_hand_frame()];
+  const double f_r = finite ? -F_r.dot(pad_r.linear().col(2)) : 0.0;
+  const double f_l = finite ? -F_l.dot(pad_l.linear().col(2)) : 0.0;
+  HandForce hands[2];
+  hands[0].position = pad_r.translation();
+  hands[0].force = -F_r;
+  hands[1].position = pad_l.translation();
+  hands[1].force = -F_l;
+  const StaticBalanceResult sb =
+      ComputeStaticBalancePoint(meas_.com, model_.total_mass(), hands, 2, o.gravity);
+
+  if (phase_ != Phase::kFault) {
+    t_phase_ += dt;
+    bool balance_active = true;
+    switch (phase_) {
+      case Phase::kIdle:
+        if (start_requested_ && has_plan_) {
+          start_requested_ = false;
+          phase_ = Phase::kApproach;
+          t_phase_ = 0.0;
+          approach_r0_ = ik_.FramePose(ik_.right_hand_frame());
+          approach_l0_ = ik_.FramePose(ik_.left_hand_frame());
+          message_ = "";
+        }
+        break;
+      case Phase::kApproach: {
+        BoxGrasps(trajectory_.PoseAt(0.0), -o.approach_gap, -o.approach_gap);
+        const double s = MinJerk(t_phase_ / o.approach_duration);
+        targets_.right_hand = Interpolate(approach_r0_, targets_.right_hand, s);
+        targets_.left_hand = Interpolate(approach_l0_, targets_.left_hand, s);
+        if (t_phase_ >= o.approach_duration - 1e-9) {
+          phase_ = Phase::kGrasp;
+          t_phase_ = 0.0;
+          settled_ = 0.0;
+          impedance_.set_desired_force(o.impedance.desired_force);
+          impedance_.Reset(-o.approach_gap);
+        }
+        break;
+      }
+      case Phase::kGrasp: {
+        // The left hand closes the gap in 0.3 s, position-controlled; the right runs eq. (2).
+        const double s = MinJerk(t_phase_ / 0.3);
+        const double left = (1.0 - s) * -o.approach_gap + s * o.left_press_depth;
+        BoxGrasps(trajectory_.PoseAt(0.0), impedance_.Step(f_r), left);
+        const bool ok = std::abs(f_r - o.impedance.desired_force) < o.grasp_force_tolerance &&
+                        std::abs(f_l - o.impedance.desired_force) < o.grasp_force_tolerance;
+        settled_ = ok ? settled_ + dt : 0.0;
+        if (settled_ >= o.grasp_settle_time) {
+          phase_ = Phase::kManipulate;
+          t_phase_ = 0.0;
+          seq_t_ = 0.0;
+          force_low_ = 0.0;
+          const BoxPose3 b = trajectory_.PoseAt(0.0);
+          box_at_last_step_ = b.translation.head<2>();
+        } else if (t_phase_ > o.grasp_timeout) {
+          Fault("grasp: forces did not settle to f_xd within grasp_timeout", out);
+        }
+        break;
+      }
+      case Phase::kManipulate: {
+        const auto& segs = trajectory_.segments();
+        const int prev = trajectory_.SegmentIndexAt(seq_t_);
+        double t_next = std::min(seq_t_ + dt, trajectory_.duration());
+        const int idx = trajectory_.SegmentIndexAt(t_next);
+        bool stepping = false;
+        if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_segment_ != idx) {
+          step_segment_ = idx;
+          t_next = segs[idx].t_start;
+          stepping = StartStep(segs[idx].step.distance_m, segs[idx].step.lateral_m,
+                               segs[idx].step.turn_rad);
+          if (!stepping) Fault(message_, out);
+        } else if (o.auto_step && prev >= 0 && idx != prev && auto_step_after_ != prev &&
+                   segs[prev].step.type != StepType::kStep && !segs[prev].end.inclined &&
+                   segs[idx].step.type != StepType::kStep) {
+          // Paper Fig. 2: the box moved more than D since the last step -> step towards it.
+          auto_step_after_ = prev;
+          const Eigen::Vector2d moved = segs[prev].end_pose.translation.head<2>() - box_at_last_step_;
+          const Eigen::Vector2d fwd(std::cos(targets_.heading), std::sin(targets_.heading));
+          const double d = moved.dot(fwd);
+          if (d > o.step_trigger_distance) {
+            t_next = segs[prev].t_end;
+            stepping = StartStep(std::min(d, o.stepper.max_step_length), 0.0, 0.0);
+            if (!stepping) Fault(message_, out);
+          }
+        }
+        seq_t_ = t_next;
+        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
+        if (phase_ == Phase::kFault) break;
+        force_low_ = (f_r < o.min_manipulation_force || f_l < o.min_manipulation_force)
+                         ? force_low_ + dt : 0.0;
+        if (force_low_ > o.force_loss_time) {
+          Fault("manipulation: contact force lost (below min_manipulation_force)", out);
+          break;
+        }
+        if (!stepping && seq_t_ >= trajectory_.duration() - 1e-9) {
+          phase_ = Phase::kRelease;
+          t_phase_ = 0.0;
+          release_r0_ = targets_.right_hand;
+          release_l0_ = targets_.left_hand;
+        }
+        break;
+      }
+      case Phase::kStep: {
+        balance_active = false;
+        const StepperTargets& st = stepper_.Update(ik_.com());
+        targets_.right_foot = st.right_foot;
+        targets_.left_foot = st.left_foot;
+        targets_.heading = st.heading;
+        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
+        if (st.phase == StepPhase::kFailed) {
+          Fault("step: CoM did not reach the support foot (liftoff refused)", out);
+          break;
+        }
+        if (st.phase == StepPhase::kDone) {
+          ++steps_done_;
+          const auto& segs = trajectory_.segments();
+          if (step_segment_ >= 0 && segs[step_segment_].step.type == StepType::kStep &&
+              seq_t_ <= segs[step_segment_].t_start + 1e-9) {
+            seq_t_ = segs[step_segment_].t_end;
+          }
+          box_at_last_step_ = trajectory_.PoseAt(seq_t_).translation.head<2>();
+          phase_ = Phase::kManipulate;
+          t_phase_ = 0.0;
+          UpdateSupport();
+          com_nominal_ = support_.Centroid();
+        }
+        break;
+      }
+      case Phase::kRelease: {
+        const double s = MinJerk(t_phase_ / o.release_duration);
+        const Eigen::Vector3d n_r = release_r0_.linear().col(2);  // pad normals (press direction)
+        const Eigen::Vector3d n_l = release_l0_.linear().col(2);
+        targets_.right_hand = release_r0_;
+        targets_.left_hand = release_l0_;
+        const double back_r = s * (o.approach_gap + std::max(0.0, impedance_.position()));
+        const double back_l = s * (o.approach_gap + std::max(0.0, o.left_press_depth));
+        targets_.right_hand.translation() -= back_r * n_r;
+        targets_.left_hand.translation() -= back_l * n_l;
+        if (t_phase_ >= o.release_duration - 1e-9) {
+          phase_ = Phase::kDone;
+          message_ = "sequence done";
+        }
+        break;
+      }
+      default:
+        break;
+    }
+
+    // --- Support polygon, balance (p_s of eqs. (5)-(6) to the support centre), CoM reference.
+    UpdateSupport();
+    if (phase_ == Phase::kStep) {
+      targets_.com_reference = stepper_.targets().com_reference + balance_.offset();
+    } else {
+      if (balance_active && sb.valid && phase_ != Phase::kFault) balance_.Update(sb.p_s, com_nominal_);
+      targets_.com_reference = com_nominal_ + balance_.offset();
+    }
+    const double margin = sb.valid ? support_.Margin(sb.p_s) : -1.0;
+    balance_bad_ = margin < 0.0 ? balance_bad_ + dt : 0.0;
+    if (phase_ != Phase::kFault && balance_bad_ > o.balance_fault_time)
+      Fault("balance: static balancing point outside the support polygon", out);
+
+    if (phase_ != Phase::kFault) {
+      const WholeBodyIkSummary s = ik_.Step(targets_);
+      if (!s.ok) {
+        Fault("whole-body IK: non-finite targets or solve", out);
+      } else {
+        last_command_ = ik_.q().tail<kNumJoints>();
+        out->ik_hand_error = std::max(s.right_hand_position_error, s.left_hand_position_error);
+      }
+    }
+  }
+
+  // --- Status.
+  out->q_command = last_command_;
+  out->phase = phase_;
+  out->message = message_;
+  out->segment_index = phase_ == Phase::kIdle || phase_ == Phase::kApproach || phase_ == Phase::kGrasp
+                           ? -1 : trajectory_.SegmentIndexAt(seq_t_);
+  out->sequence_time = seq_t_;
+  out->steps_done = steps_done_;
+  out->step_phase = stepper_.phase();
+  out->right_force = f_r;
+  out->left_force = f_l;
+  out->impedance_position = impedance_.position();
+  out->p_s = sb.p_s;
+  out->p_s_desired = com_nominal_;
+  out->balance_margin = sb.valid ? support_.Margin(sb.p_s) : -1.0;
+  out->com = meas_.com;
+  out->com_margin = support_.Margin(meas_.com.head<2>());
+  out->com_reference = targets_.com_reference;
+  out->waist_offset = balance_.offset();
+  out->waist_shift = ik_.FramePose(ik_.waist_frame()).translation() - waist0_;
+  out->right_hand_target = targets_.right_hand.translation();
+  out->left_hand_target = targets_.left_hand.translation();
+  out->right_hand_error = (pad_r.translation() - targets_.right_hand.translation()).norm();
+  out->left_hand_error = (pad_l.translation() - targets_.left_hand.translation()).norm();
+  out->box_planned = has_plan_ ? trajectory_.PoseAt(seq_t_) : BoxPose3();
+  out->box_estimate_error =
+      in.box_estimate_valid && in.box_estimate.matrix().allFinite()
+          ? (in.box_estimate.translation() - out->box_planned.translation).norm() : 0.0;
+}
+
+}  // namespace pivot::control
