@@ -1,0 +1,190 @@
+#pragma once
+// Templated residual functors of the estimator (Ceres autodiff). Public so that tests can
+// gradient-check them and other tools can reuse them. Every residual is whitened (divided by its
+// measurement standard deviation), so a robust loss scale is in units of sigma.
+//
+// Parameter blocks (the Estimator's layout):
+//   mass[1]           kg
+//   com[3]            CoM in the box frame, m
+//   grasp_i[6]        hand i's grasp offset: [0..2] contact point in the box frame (m),
+//                     [3..5] angle-axis rotation relative to the nominal grasp frame (rad)
+//   nu[2]             world x, y of the pivot vertex of one pivot episode; its z is 0 (the box
+//                     touches the floor at nu)
+//
+// Box point x_B seen through hand i: x_W = p_WH + R_WH Exp(d)^T R_BG^T (x_B - c).
+
+#include <array>
+
+#include <Eigen/Core>
+#include <ceres/rotation.h>
+
+namespace pivot::estimation {
+
+// Everything about one hand in one sample that does not depend on the unknowns.
+struct HandData {
+  Eigen::Matrix3d R_WH = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_WH = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_BG = Eigen::Matrix3d::Identity();  // nominal grasp rotation
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();     // on the box, world
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();    // on the box about p_WH, world
+};
+
+namespace internal {
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+// R_WB through one hand: R_WH * (R_BG Exp(d))^T.
+template <typename T>
+Mat3<T> BoxRotation(const HandData& h, const T* grasp) {
+  Mat3<T> E;  // Exp(d), column-major like Eigen's default
+  ceres::AngleAxisToRotationMatrix(grasp + 3, E.data());
+  return h.R_WH.cast<T>() * E.transpose() * h.R_BG.transpose().cast<T>();
+}
+
+// World position of box point x_B through one hand.
+template <typename T>
+Vec3<T> BoxPointWorld(const HandData& h, const T* grasp, const Vec3<T>& x_B) {
+  const Vec3<T> c(grasp[0], grasp[1], grasp[2]);
+  return h.p_WH.cast<T>() + BoxRotation(h, grasp) * (x_B - c);
+}
+
+}  // namespace internal
+
+// (c) Resting: the bottom face lies on the floor, so the world z of the four bottom vertices,
+// seen through hand i, is 0. 4 residuals; parameters grasp_i[6].
+struct RestingFloorResidual {
+  RestingFloorResidual(const HandData& hand, const std::array<Eigen::Vector3d, 4>& vertices,
+                       double position_std)
+      : hand_(hand), vertices_(vertices), inv_std_(1.0 / position_std) {}
+  template <typename T>
+  bool operator()(const T* grasp, T* residual) const {
+    const internal::Mat3<T> R = internal::BoxRotation(hand_, grasp);
+    const internal::Vec3<T> c(grasp[0], grasp[1], grasp[2]);
+    for (int k = 0; k < 4; ++k) {
+      const internal::Vec3<T> x = hand_.p_WH.cast<T>() + R * (vertices_[k].cast<T>() - c);
+      residual[k] = x.z() * inv_std_;
+    }
+    return true;
+  }
+  HandData hand_;
+  std::array<Eigen::Vector3d, 4> vertices_;
+  double inv_std_;
+};
+
+// (b) Pivot point: while the box pivots on nu, the vertex seen through hand i is the episode's
+// fixed floor point (nu_x, nu_y, 0). 3 residuals; parameters grasp_i[6], nu[2].
+struct PivotPointResidual {
+  PivotPointResidual(const HandData& hand, const Eigen::Vector3d& vertex_box, double position_std)
+      : hand_(hand), vertex_(vertex_box), inv_std_(1.0 / position_std) {}
+  template <typename T>
+  bool operator()(const T* grasp, const T* nu, T* residual) const {
+    const internal::Vec3<T> x = internal::BoxPointWorld(hand_, grasp, internal::Vec3<T>(vertex_.cast<T>()));
+    residual[0] = (x.x() - nu[0]) * inv_std_;
+    residual[1] = (x.y() - nu[1]) * inv_std_;
+    residual[2] = x.z() * inv_std_;
+    return true;
+  }
+  HandData hand_;
+  Eigen::Vector3d vertex_;
+  double inv_std_;
+};
+
+// (a) Moment balance about nu, paper eqs. (3)-(4): with the floor touching the box only at nu,
+// the floor reaction f_0 has no moment about nu, so
+//   sum_i [(p_i - nu) x f_i + tau_i] + (p_g - nu) x (M g) = 0.
+// The vertical component carries no gravity term (and a real contact patch can resist a little
+// twist), so only the two horizontal components are residuals. p_g (world) is the CoM seen
+// through both hands, averaged. 2 residuals; parameters mass[1], com[3], grasp_r[6],
+// grasp_l[6], nu[2].
+struct PivotMomentResidual {
+  PivotMomentResidual(const HandData& right, const HandData& left, double gravity,
+                      bool use_torques, double moment_std)
+      : right_(right), left_(left), gravity_(gravity), inv_std_(1.0 / moment_std) {
+    // The hand-force part does not depend on the unknowns except through nu:
+    //   sum_i (p_i - nu) x f_i = sum_i p_i x f_i - nu x F.
+    hand_moment_ = right.p_WH.cross(right.force) + left.p_WH.cross(left.force);
+    if (use_torques) hand_moment_ += right.torque + left.torque;
+    total_force_ = right.force + left.force;
+  }
+  template <typename T>
+  bool operator()(const T* mass, const T* com, const T* grasp_r, const T* grasp_l, const T* nu,
+                  T* residual) const {
+    const internal::Vec3<T> g_B(com[0], com[1], com[2]);
+    const internal::Vec3<T> p_g = T(0.5) * (internal::BoxPointWorld(right_, grasp_r, g_B) +
+                                            internal::BoxPointWorld(left_, grasp_l, g_B));
+    const internal::Vec3<T> n(nu[0], nu[1], T(0.0));
+    const internal::Vec3<T> weight(T(0.0), T(0.0), -mass[0] * gravity_);
+    const internal::Vec3<T> m =
+        hand_moment_.cast<T>() - n.cross(total_force_.cast<T>()) + (p_g - n).cross(weight);
+    residual[0] = m.x() * inv_std_;
+    residual[1] = m.y() * inv_std_;
+    return true;
+  }
+  HandData right_, left_;
+  double gravity_;
+  double inv_std_;
+  Eigen::Vector3d hand_moment_, total_force_;
+};
+
+// Free (lifted) box, eq. (3)-(4) with f_0 = 0: sum f_i + M g = 0 and the moment about the CoM
+// sum_i [(p_i - p_g) x f_i + tau_i] = 0. 6 residuals; parameters mass, com, grasp_r, grasp_l.
+struct FreeBalanceResidual {
+  FreeBalanceResidual(const HandData& right, const HandData& left, double gravity,
+                      bool use_torques, double force_std, double moment_std)
+      : right_(right), left_(left), gravity_(gravity), inv_force_std_(1.0 / force_std),
+        inv_moment_std_(1.0 / moment_std) {
+    hand_moment_ = right.p_WH.cross(right.force) + left.p_WH.cross(left.force);
+    if (use_torques) hand_moment_ += right.torque + left.torque;
+    total_force_ = right.force + left.force;
+  }
+  template <typename T>
+  bool operator()(const T* mass, const T* com, const T* grasp_r, const T* grasp_l,
+                  T* residual) const {
+    const internal::Vec3<T> g_B(com[0], com[1], com[2]);
+    const internal::Vec3<T> p_g = T(0.5) * (internal::BoxPointWorld(right_, grasp_r, g_B) +
+                                            internal::BoxPointWorld(left_, grasp_l, g_B));
+    const internal::Vec3<T> F = total_force_.cast<T>();
+    const internal::Vec3<T> m = hand_moment_.cast<T>() - p_g.cross(F);
+    residual[0] = F.x() * inv_force_std_;
+    residual[1] = F.y() * inv_force_std_;
+    residual[2] = (F.z() - mass[0] * gravity_) * inv_force_std_;
+    for (int k = 0; k < 3; ++k) residual[3 + k] = m[k] * inv_moment_std_;
+    return true;
+  }
+  HandData right_, left_;
+  double gravity_;
+  double inv_force_std_, inv_moment_std_;
+  Eigen::Vector3d hand_moment_, total_force_;
+};
+
+// Rigid grasp: both hands see the same box. Residuals: difference of the box origins implied by
+// the two hands (3, / position_std) and the rotation between the two implied box orientations
+// (angle-axis of R_right^T R_left, 3, / rotation_std). Parameters grasp_r[6], grasp_l[6].
+struct GraspConsistencyResidual {
+  GraspConsistencyResidual(const HandData& right, const HandData& left, double position_std,
+                           double rotation_std)
+      : right_(right), left_(left), inv_pos_std_(1.0 / position_std),
+        inv_rot_std_(1.0 / rotation_std) {}
+  template <typename T>
+  bool operator()(const T* grasp_r, const T* grasp_l, T* residual) const {
+    const internal::Vec3<T> zero = internal::Vec3<T>::Zero();
+    const internal::Vec3<T> o_r = internal::BoxPointWorld(right_, grasp_r, zero);
+    const internal::Vec3<T> o_l = internal::BoxPointWorld(left_, grasp_l, zero);
+    const internal::Mat3<T> Rrl =
+        internal::BoxRotation(right_, grasp_r).transpose() * internal::BoxRotation(left_, grasp_l);
+    T aa[3];
+    ceres::RotationMatrixToAngleAxis(Rrl.data(), aa);
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = (o_r[k] - o_l[k]) * inv_pos_std_;
+      residual[3 + k] = aa[k] * inv_rot_std_;
+    }
+    return true;
+  }
+  HandData right_, left_;
+  double inv_pos_std_, inv_rot_std_;
+};
+
+}  // namespace pivot::estimation

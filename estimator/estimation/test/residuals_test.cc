@@ -1,0 +1,3 @@
+#include "pivot/estimation/residuals.h"
+#include <gtest/gtest.h>
+TEST(EstimationResiduals, Placeholder) {}
