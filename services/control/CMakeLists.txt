@@ -17,4 +17,6 @@ pivot_strict(pivot_control)
 pivot_test(control_force_impedance_test
   SOURCES test/force_impedance_test.cc
   LIBS pivot_control LABELS control TIMEOUT 60)
-#
+pivot_test(control_balance_test
+  SOURCES test/balance_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)

@@ -6,7 +6,7 @@
 // Tasks (rows): both soles, full pose (6 + 6); both hand pads (r_hand_contact / l_hand_contact),
 // position + full orientation (6 + 6); CoM x, y (2); waist height (1) and orientation (3); chest
 // orientation (3); joint posture (30). Priorities are expressed by weights three to six orders of
-// magnitude apart (feet >> hands, CoM > waist, chest > posture), which with one warm-started
+// magnitude apart (feet > CoM > hands > waist, chest > posture), which with one warm-started
 // iteration per 5 ms step tracks smooth targets within a fraction of a millimetre.
 //
 // The CoM task is resolved momentum control (Kajita et al. 2003, paper §4.4): the step asks for
@@ -35,11 +35,13 @@ struct WholeBodyIkOptions {
   double damping = 1e-3;     // lambda
   double dt = 0.005;         // control period [s]
   double momentum_gain = 20.0;  // k of P = k M (p~_g - p_g) [1/s]; k * dt must be <= 1
-  double foot_weight = 1e4;
-  double hand_position_weight = 1e2;
-  double hand_orientation_weight = 1.0;  // rad vs m: 1 rad error ~ 0.1 m error
-  double com_weight = 1e2;
-  double waist_height_weight = 10.0;
+  // Weights. The CoM row asks for only k dt (10 %) of its error per step, so its weight is
+  // effectively k dt * com_weight = 1e4 against the hands' 1e3.
+  double foot_weight = 1e6;
+  double hand_position_weight = 1e3;
+  double hand_orientation_weight = 10.0;  // rad vs m: 1 rad error ~ 0.1 m error
+  double com_weight = 1e5;
+  double waist_height_weight = 1.0;  // soft: the waist may lower to reach
   double waist_orientation_weight = 10.0;
   double chest_weight = 1.0;
   double posture_weight = 1e-3;
