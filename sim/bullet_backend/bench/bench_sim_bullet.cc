@@ -8,7 +8,9 @@
 // real-time factor (simulated time / wall time) of the backend alone.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -22,9 +24,10 @@ using pivot::sim::BulletOptions;
 using pivot::sim::JointTargets;
 using pivot::sim::RobotSample;
 
-std::unique_ptr<BulletBackend> MakeBackend(bool box) {
+std::unique_ptr<BulletBackend> MakeBackend(bool box, bool hybrid = false) {
   BulletOptions o;
   o.box.enabled = box;
+  if (hybrid) o.servo_mode = BulletOptions::ServoMode::kHybrid;
   auto b = std::make_unique<BulletBackend>(o);
   std::string err;
   if (!b->Configure(&err) || !b->Activate(&err)) {
@@ -35,7 +38,7 @@ std::unique_ptr<BulletBackend> MakeBackend(bool box) {
 }
 
 void BM_ControlPeriod(benchmark::State& state) {
-  auto b = MakeBackend(state.range(0) != 0);
+  auto b = MakeBackend(state.range(0) != 0, state.range(1) != 0);
   JointTargets t;
   t.q = pivot::sim::HalfSittingPosture();
   RobotSample s;
@@ -48,35 +51,57 @@ void BM_ControlPeriod(benchmark::State& state) {
   state.counters["rtf"] = benchmark::Counter(
       state.iterations() * pivot::sim::kControlPeriod, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ControlPeriod)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+// Args: box present, servo mode (0 kMotor = default, 1 kHybrid).
+BENCHMARK(BM_ControlPeriod)
+    ->ArgNames({"box", "hybrid"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMicrosecond);
 
-// Manual percentiles: per 5 ms control period, divided by the substeps for the per-1 ms figure.
+double ThreadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
+// Manual percentiles per 5 ms control period (divided by the substeps for the per-1 ms
+// figure), in wall time and in thread CPU time: on a shared machine the wall figures include
+// preemption by other processes, the CPU figures do not.
 void Percentiles() {
-  for (int box = 0; box <= 1; ++box) {
-    auto b = MakeBackend(box != 0);
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool box = variant > 0, hybrid = variant == 2;
+    auto b = MakeBackend(box, hybrid);
     JointTargets t;
     t.q = pivot::sim::HalfSittingPosture();
     RobotSample s;
     const int n = 4000;  // 20 s of simulated time
-    std::vector<double> us;
-    us.reserve(n);
+    std::vector<double> wall_us, cpu_us;
+    wall_us.reserve(n);
+    cpu_us.reserve(n);
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = ThreadCpuUs();
     for (int k = 0; k < n; ++k) {
       const auto a = std::chrono::steady_clock::now();
+      const double ca = ThreadCpuUs();
       b->Write(t);
       b->Advance();
       b->Read(&s);
-      const auto e = std::chrono::steady_clock::now();
-      us.push_back(std::chrono::duration<double, std::micro>(e - a).count());
+      cpu_us.push_back(ThreadCpuUs() - ca);
+      wall_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - a).count());
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::sort(us.begin(), us.end());
-    const double substeps = pivot::sim::kControlPeriod / b->options().physics_dt;
+    const double cpu = (ThreadCpuUs() - c0) * 1e-6;
+    std::sort(wall_us.begin(), wall_us.end());
+    std::sort(cpu_us.begin(), cpu_us.end());
+    const double sub = pivot::sim::kControlPeriod / b->options().physics_dt;
+    const double sim = n * pivot::sim::kControlPeriod;
     std::printf(
-        "box=%d  per 1 ms physics step (+sensors): median %.1f us  p99 %.1f us | per 5 ms period: "
-        "median %.1f us  p99 %.1f us  max %.1f us | RTF %.2f\n",
-        box, us[n / 2] / substeps, us[n * 99 / 100] / substeps, us[n / 2], us[n * 99 / 100],
-        us.back(), n * pivot::sim::kControlPeriod / wall);
+        "box=%d hybrid=%d | per 1 ms physics step + sensors: CPU median %.1f us p99 %.1f us; "
+        "wall median %.1f us p99 %.1f us | RTF (CPU) %.2f, RTF (wall) %.2f\n",
+        box, hybrid, cpu_us[n / 2] / sub, cpu_us[n * 99 / 100] / sub, wall_us[n / 2] / sub,
+        wall_us[n * 99 / 100] / sub, sim / cpu, sim / wall);
   }
 }
 

@@ -91,6 +91,11 @@ bool BulletOptions::IsValid(std::string* why) const {
         servo_position_gain <= 1.0))
     e << "servo_position_gain must be in (0, 1] (is " << servo_position_gain << "); ";
   pos(servo_torque_scale, "servo_torque_scale");
+  pos(servo_bandwidth_hz, "servo_bandwidth_hz");
+  pos(servo_damping_ratio, "servo_damping_ratio");
+  if (std::isfinite(servo_bandwidth_hz) && std::isfinite(physics_dt) &&
+      2.0 * M_PI * servo_bandwidth_hz * physics_dt > 0.5)
+    e << "servo_bandwidth_hz too high for physics_dt (need 2 pi f dt <= 0.5); ";
 
   for (int i = 0; i < kNumJoints; ++i) {
     if (!std::isfinite(initial_q[i])) e << "initial_q[" << i << "] is not finite; ";
@@ -151,7 +156,8 @@ struct BulletBackend::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  // [body], may be null
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;         // [joint]
-  std::array<double, kNumJoints> effort{};
+  std::array<double, kNumJoints> effort{}, kp{}, kd{};
+  std::array<bool, kNumJoints> use_motor{};
   std::unique_ptr<btCollisionObject> floor;
   std::unique_ptr<btRigidBody> box;
   std::unique_ptr<btDefaultMotionState> box_motion;
@@ -354,9 +360,19 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
     const TreeBody& tb = tree.bodies[b];
     const bool essential = b == r_hand_body || b == l_hand_body || b == r_foot_body ||
                            b == l_foot_body;
-    if (tb.shapes.empty() || (!o.collide_all_links && !essential)) continue;
+    // Every body gets a collider, because Bullet assigns a link's joint motor to the island of
+    // the link's collider: a link without one would have its servo silently never solved. A
+    // body that must not collide gets a 1 mm sphere that collides with nothing (mask 0).
+    const bool collides = !tb.shapes.empty() && (o.collide_all_links || essential);
     auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false);
+    if (!collides) {
+      auto sphere = std::make_unique<btSphereShape>(0.001);
+      compound->addChildShape(btTransform::getIdentity(), sphere.get());
+      child_sensor_mask[b].push_back(0u);
+      shapes.push_back(std::move(sphere));
+    }
     for (const Shape& s : tb.shapes) {
+      if (!collides) break;
       std::unique_ptr<btConvexShape> cs;
       if (s.type == Shape::Type::kBox) {
         cs = std::make_unique<btBoxShape>(Bt(0.5 * s.size));
@@ -396,7 +412,7 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
     // Friction anchors: a sticking contact keeps its original anchor points and the friction
     // rows correct the tangential drift, so standing feet (and a held box) do not creep.
     col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-    world->addCollisionObject(col.get(), kGroupRobot, kGroupFloor | kGroupBox);
+    world->addCollisionObject(col.get(), kGroupRobot, collides ? kGroupFloor | kGroupBox : 0);
     if (b == 0)
       mb->setBaseCollider(col.get());
     else
@@ -453,9 +469,46 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
   }
 
   // Servos.
+  for (int j = 0; j < kNumJoints; ++j) {
+    use_motor[j] = o.servo_mode == BulletOptions::ServoMode::kMotor || j < 12;  // legs: 0..11
+    effort[j] = tree.bodies[tree.joint_body[j]].effort * o.servo_torque_scale;
+  }
+  {
+    // Floating-base mass matrix M (36 x 36, v = [base lin, base ang, joints], world axes) in
+    // the initial posture, M = sum_b m_b Jv_b^T Jv_b + Jw_b^T I_b Jw_b, for the PD gains.
+    std::vector<Eigen::Isometry3d> bp;
+    tree.BodyPoses(Eigen::Isometry3d::Identity(), o.initial_q, &bp);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(6 + kNumJoints, 6 + kNumJoints);
+    Eigen::MatrixXd Jv(3, 6 + kNumJoints), Jw(3, 6 + kNumJoints);
+    for (int b = 0; b < nb; ++b) {
+      const TreeBody& tb = tree.bodies[b];
+      const Eigen::Vector3d c = bp[b] * tb.com;
+      Jv.setZero();
+      Jw.setZero();
+      Jv.block<3, 3>(0, 0).setIdentity();
+      const Eigen::Vector3d r = c - bp[0].translation();
+      Jv.block<3, 3>(0, 3) << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;
+      Jw.block<3, 3>(0, 3).setIdentity();
+      for (int k = b; k > 0; k = tree.bodies[k].parent) {
+        const Eigen::Vector3d a = bp[k].linear() * tree.bodies[k].axis;
+        const int col = 6 + tree.bodies[k].joint;
+        Jv.col(col) = a.cross(c - bp[k].translation());
+        Jw.col(col) = a;
+      }
+      const Eigen::Matrix3d Iw = bp[b].linear() * tb.inertia * bp[b].linear().transpose();
+      M += tb.mass * Jv.transpose() * Jv + Jw.transpose() * Iw * Jw;
+    }
+    const Eigen::MatrixXd Minv = M.inverse();
+    const double w = 2.0 * M_PI * o.servo_bandwidth_hz;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double apparent = 1.0 / Minv(6 + j, 6 + j);
+      kp[j] = apparent * w * w;
+      kd[j] = 2.0 * o.servo_damping_ratio * apparent * w;
+    }
+  }
   motors.resize(kNumJoints);
   for (int j = 0; j < kNumJoints; ++j) {
-    effort[j] = tree.bodies[tree.joint_body[j]].effort * o.servo_torque_scale;
+    if (!use_motor[j]) continue;
     auto m = std::make_unique<btMultiBodyJointMotor>(mb.get(), joint_link[j], 0.0, effort[j] * dt);
     m->setPositionTarget(o.initial_q[j], o.servo_position_gain);
     m->setVelocityTarget(0.0, 1.0);
@@ -484,14 +537,25 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
 void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
   const double inv_period = 1.0 / kControlPeriod;
   for (int j = 0; j < kNumJoints; ++j) {
-    motors[j]->setPositionTarget(ref_prev[j] + alpha * (target[j] - ref_prev[j]),
-                                 o.servo_position_gain);
-    motors[j]->setVelocityTarget((target[j] - ref_prev[j]) * inv_period, 1.0);
+    const double ref = ref_prev[j] + alpha * (target[j] - ref_prev[j]);
+    const double vff = (target[j] - ref_prev[j]) * inv_period;
+    if (use_motor[j]) {
+      motors[j]->setPositionTarget(ref, o.servo_position_gain);
+      motors[j]->setVelocityTarget(vff, 1.0);
+    } else {
+      const int l = joint_link[j];
+      double tau = kp[j] * (ref - mb->getJointPos(l)) + kd[j] * (vff - mb->getJointVel(l));
+      tau = std::max(-effort[j], std::min(effort[j], tau));
+      mb->addJointTorque(l, tau);
+      acc_tau[j] += tau;
+    }
   }
   world->stepSimulation(dt, 0, dt);
   ++physics_steps;
 
-  for (int j = 0; j < kNumJoints; ++j) acc_tau[j] += motors[j]->getAppliedImpulse(0) / dt;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (use_motor[j]) acc_tau[j] += motors[j]->getAppliedImpulse(0) / dt;
+  }
 
   // Contact wrenches on the robot from the solver's impulses of this step.
   robot_contacts = 0;

@@ -72,9 +72,14 @@ TEST(SimBulletModel, FramePosesMatchRobotModelFk) {
   }
 }
 
-TEST(SimBulletModel, ArmsToGraspPostureWithoutFalling) {
+class SimBulletGrasp : public ::testing::TestWithParam<BulletOptions::ServoMode> {};
+
+TEST_P(SimBulletGrasp, ArmsToGraspPostureWithoutFalling) {
   BulletOptions o;
   o.box.enabled = false;
+  o.servo_mode = GetParam();
+  // kHybrid's explicit PD arms sag under gravity (documented); the motors hold ~0.2 mm.
+  const double tol = GetParam() == BulletOptions::ServoMode::kMotor ? 0.002 : 0.02;
   auto b = testing::Start(o);
   const auto hs = HalfSittingPosture();
   const auto grasp = testing::GraspPosture(0.38, 0.175, 0.62);
@@ -87,13 +92,22 @@ TEST(SimBulletModel, ArmsToGraspPostureWithoutFalling) {
   const Eigen::Vector3d l = E(b->FramePose(b->FrameIndex("l_hand_contact")).position);
   std::printf("grasp posture: right pad (%.4f %.4f %.4f), left pad (%.4f %.4f %.4f), waist z %.4f\n",
               r.x(), r.y(), r.z(), l.x(), l.y(), l.z(), t.base.position.z);
-  EXPECT_NEAR(r.z(), 0.62, 0.01);
-  EXPECT_NEAR(l.z(), 0.62, 0.01);
-  EXPECT_NEAR(l.y() - r.y(), 0.35, 0.01);
-  EXPECT_NEAR(r.x(), 0.38, 0.01);
-  EXPECT_NEAR(l.x(), 0.38, 0.01);
+  EXPECT_NEAR(r.z(), 0.62, tol);
+  EXPECT_NEAR(l.z(), 0.62, tol);
+  EXPECT_NEAR(l.y() - r.y(), 0.35, tol);
+  EXPECT_NEAR(r.x(), 0.38, tol);
+  EXPECT_NEAR(l.x(), 0.38, tol);
   EXPECT_NEAR(t.base.position.z, 0.6487, 0.005);
+  RobotSample s;
+  ASSERT_TRUE(b->Read(&s));
+  double vmax = 0.0;  // settled: no servo ringing
+  for (double v : s.dq) vmax = std::max(vmax, std::abs(v));
+  EXPECT_LT(vmax, 0.05);
 }
+
+INSTANTIATE_TEST_SUITE_P(Servos, SimBulletGrasp,
+                         ::testing::Values(BulletOptions::ServoMode::kMotor,
+                                           BulletOptions::ServoMode::kHybrid));
 #else
 TEST(SimBulletModel, NeedsRobotModel) { GTEST_SKIP() << "pivot_robot_model not in the build"; }
 #endif

@@ -10,17 +10,22 @@
 // (kControlPeriod = 5 ms, i.e. 5 substeps). Sensor values are averaged over the substeps of the
 // period (a real sensor's anti-alias filter does the same) and the sample is taken at its end.
 //
-// Servos: HRP-2 joints are stiff position servos. Each joint has a btMultiBodyJointMotor, an
-// implicit velocity constraint with target v* = v_ff + gain (q_ref - q) / dt whose impulse is
-// bounded by the URDF effort limit times dt. q_ref is interpolated linearly across the substeps
-// from the previous to the new target and v_ff is the target's rate (what a servo amplifier's
-// interpolator does with 200 Hz set-points). Being implicit it is stable at any stiffness, which
-// matters twice here: in stance an ankle holds up the whole 58 kg inverted pendulum (it needs far
-// more than m g h ~ 400 N m/rad) while in swing it moves a 2 kg foot; and explicit joint-space
-// PD torques on a chain couple into fast modes (a heavy joint's damper acting on a mode where its
-// distal joint counter-rotates sees only a light link) that go unstable at 1 kHz unless the gains
-// are far too soft for position control. (Tried and measured: explicit PD arms at 10 Hz
-// bandwidth oscillated at the shoulders and elbows.) The price is one solver row per joint.
+// Servos: HRP-2 joints are stiff position servos; two implementations (ServoMode):
+//  - motor (default, kMotor): Bullet's btMultiBodyJointMotor, an implicit velocity constraint
+//    v* = v_ff + gain (q_ref - q) / dt whose impulse is bounded by the URDF effort limit * dt.
+//    Stable at any stiffness, which the legs need: in stance an ankle holds up the whole 58 kg
+//    inverted pendulum (far more than m g h ~ 400 N m/rad) while in swing it moves a 2 kg foot.
+//    Holds the grasp posture to ~0.2 mm. Costs one solver row per joint per physics step.
+//  - kHybrid: motors on the 12 leg joints, explicit PD torques tau = kp (q_ref - q) +
+//    kd (v_ff - v) (clamped to the effort limit) on chest, neck and arms: ~30 % cheaper, but
+//    softer arms (the grasp posture sags ~1 cm). Explicit gains must respect the fastest mode a
+//    joint takes part in (gains from the distal subtree's inertia oscillated at the shoulders
+//    and elbows, because a damper acting on a mode where the distal joints counter-rotate sees
+//    far less inertia), so they use the apparent inertia I = 1 / (M^-1)_jj of the floating-base
+//    mass matrix in the initial posture: kp = I w^2, kd = 2 zeta I w, w = 2 pi
+//    servo_bandwidth_hz. (An added integral term at 20 Hz went unstable; not offered.)
+// q_ref is interpolated linearly across the substeps from the previous to the new target and
+// v_ff is the target's rate (what a servo amplifier's interpolator does with 200 Hz set-points).
 //
 // F/T sensors: a 6-axis sensor reports the wrench that the world applies, through contacts, to
 // the part of the robot beyond the sensor (the foot sole plate for the ankles, the hand and its
@@ -80,11 +85,18 @@ struct BulletOptions {
   double physics_dt = 0.001;  // s; kControlPeriod must be an integer multiple of it
   double gravity = 9.81;      // m/s^2, along -z
 
-  // Sequential-impulse iterations per physics step. 20 keeps the servos and the foot contacts
-  // converged to well under the test tolerances while leaving room for contacts (DESIGN §10).
-  int solver_iterations = 20;
+  // Sequential-impulse iterations per physics step. Most of a step is the per-row setup (one
+  // articulated-body pass per constraint row: 30 servos + 3 per contact point), not the
+  // iterations; 15 keeps servos and contacts converged well inside the test tolerances
+  // (10 doubles the standing ZMP error to ~5 mm; 20 costs ~8 % more for 2.7 mm).
+  int solver_iterations = 15;
 
-  // Servo gain: fraction of the position error corrected per physics step, (0, 1]. 0.3 corrects
+  enum class ServoMode { kHybrid, kMotor };
+  ServoMode servo_mode = ServoMode::kMotor;
+  // kHybrid's PD servos: closed-loop bandwidth (Hz) and damping ratio.
+  double servo_bandwidth_hz = 25.0;
+  double servo_damping_ratio = 1.0;
+  // Motor servos: fraction of the position error corrected per physics step, (0, 1]. 0.3 corrects
   // an error with a ~3 ms time constant; 1 would try to remove it in one step and rings.
   double servo_position_gain = 0.3;
   // Scales the URDF effort limits used as servo torque limits.
