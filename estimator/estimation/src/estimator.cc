@@ -141,6 +141,12 @@ bool EstimatorOptions::IsValid(std::string* why) const {
     }
   }
   if (decimation < 1) return Fail(why, "EstimatorOptions.decimation must be >= 1");
+  if (consistency_decimation < 1) {
+    return Fail(why, "EstimatorOptions.consistency_decimation must be >= 1");
+  }
+  if (covariance_every_n_updates < 1) {
+    return Fail(why, "EstimatorOptions.covariance_every_n_updates must be >= 1");
+  }
   if (max_num_iterations < 1) return Fail(why, "EstimatorOptions.max_num_iterations must be >= 1");
   if (num_threads < 1) return Fail(why, "EstimatorOptions.num_threads must be >= 1");
   const Named pairs[][2] = {
@@ -210,11 +216,16 @@ void Estimator::Reset() {
   open_episode_ = -1;
   have_last_t_ = false;
   accepted_ = 0;
+  kept_ = 0;
   rejected_ = 0;
   data_blocks_ = 0;
   marginalized_ = 0;
   marg_block_ = nullptr;
   marg_dirty_ = false;
+  updates_ = 0;
+  have_cov_ = false;
+  last_std_ = ParameterStd();
+  last_excited_ = Excitation();
   current_ = model_.Nominal();
   LoadParameters(current_);
   BuildProblem();
@@ -361,6 +372,7 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
   last_t_ = s.t;
   ++accepted_;
   if ((accepted_ - 1) % options_.decimation != 0) return true;
+  ++kept_;
 
   const HandData right = MakeHandData(model_, kRight, s.hand[kRight]);
   const HandData left = MakeHandData(model_, kLeft, s.hand[kLeft]);
@@ -427,10 +439,13 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
                {mass_, com_, grasp_[kRight], grasp_[kLeft]});
     }
   }
-  AddBlock(ws.get(),
-           new ceres::AutoDiffCostFunction<GraspConsistencyResidual, 6, 6, 6>(
-               new GraspConsistencyResidual(right, left, ps, options_.rotation_std_rad)),
-           {grasp_[kRight], grasp_[kLeft]});
+  // The hands' relative pose carries the same information in every sample: a subset suffices.
+  if ((kept_ - 1) % options_.consistency_decimation == 0) {
+    AddBlock(ws.get(),
+             new ceres::AutoDiffCostFunction<GraspConsistencyResidual, 9, 6, 6>(
+                 new GraspConsistencyResidual(right, left, ps, options_.rotation_std_rad)),
+             {grasp_[kRight], grasp_[kLeft]});
+  }
   window_.push_back(std::move(ws));
 
   while (!window_.empty() && window_.front()->t < s.t - options_.window_duration_s) DropOldest();
@@ -661,25 +676,36 @@ EstimateSummary Estimator::Update() {
     }
   }
 
-  if (options_.compute_covariance) {
+  const bool cov_due = !have_cov_ || updates_ % options_.covariance_every_n_updates == 0;
+  ++updates_;
+  if (options_.compute_covariance && cov_due) {
     const auto t_cov = std::chrono::steady_clock::now();
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = options_.num_threads;
     co.null_space_rank = -1;
-    ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> blocks = {
         {mass_, mass_}, {com_, com_}, {grasp_[0], grasp_[0]}, {grasp_[1], grasp_[1]}};
-    if (cov.Compute(blocks, problem_.get())) {
+    // Dense SVD: fastest here (a few dozen parameters) and safe if the Jacobian were ever rank
+    // deficient; sparse QR is the fallback.
+    auto cov = std::make_unique<ceres::Covariance>(co);
+    bool computed = cov->Compute(blocks, problem_.get());
+    if (!computed) {
+      co.algorithm_type = ceres::SPARSE_QR;
+      cov = std::make_unique<ceres::Covariance>(co);
+      computed = cov->Compute(blocks, problem_.get());
+    }
+    if (computed) {
       double cm = 0.0;
       Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cc;
       Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cg[2];
-      bool ok = cov.GetCovarianceBlock(mass_, mass_, &cm) &&
-                cov.GetCovarianceBlock(com_, com_, cc.data()) &&
-                cov.GetCovarianceBlock(grasp_[0], grasp_[0], cg[0].data()) &&
-                cov.GetCovarianceBlock(grasp_[1], grasp_[1], cg[1].data());
+      bool ok = cov->GetCovarianceBlock(mass_, mass_, &cm) &&
+                cov->GetCovarianceBlock(com_, com_, cc.data()) &&
+                cov->GetCovarianceBlock(grasp_[0], grasp_[0], cg[0].data()) &&
+                cov->GetCovarianceBlock(grasp_[1], grasp_[1], cg[1].data());
       if (ok) {
         out.covariance_available = true;
+        out.covariance_fresh = true;
         out.std.mass = std::sqrt(std::max(0.0, cm));
         out.std.com = cc.diagonal().cwiseMax(0.0).cwiseSqrt();
         for (int h = 0; h < 2; ++h) out.std.grasp[h] = cg[h].diagonal().cwiseMax(0.0).cwiseSqrt();
@@ -695,6 +721,15 @@ EstimateSummary Estimator::Update() {
       }
     }
     out.covariance_time_s = Seconds(t_cov, std::chrono::steady_clock::now());
+    if (out.covariance_fresh) {
+      have_cov_ = true;
+      last_std_ = out.std;
+      last_excited_ = out.excited;
+    }
+  } else if (options_.compute_covariance && have_cov_) {
+    out.covariance_available = true;
+    out.std = last_std_;
+    out.excited = last_excited_;
   }
   out.update_time_s = Seconds(t_start, std::chrono::steady_clock::now());
   return out;

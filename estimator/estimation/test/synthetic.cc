@@ -101,23 +101,28 @@ std::vector<Sample> Generate(const Config& c) {
     // Squeeze along the line between the contacts: zero net force and zero net moment.
     const Eigen::Vector3d e = (p[kLeft] - p[kRight]).normalized();
     Eigen::Vector3d f[2] = {c.squeeze_n * e, -c.squeeze_n * e};
+    Eigen::Vector3d tau[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     if (pivot || c.lifted) {
       // Load share u (6) by minimum norm. Pivot: moments about nu balance gravity (floor
       // reaction at nu takes the net force). Lifted: forces and moments about p_g balance.
+      // Lifted, two point contacts cannot resist a moment about the line through them, so the
+      // right hand also applies a torque there (pads transmit torque).
       const Eigen::Vector3d o = pivot ? Eigen::Vector3d(T_WB * c.model.BottomVertex(v)) : p_g;
-      Eigen::MatrixXd A(c.lifted ? 6 : 3, 6);
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(c.lifted ? 6 : 3, c.lifted ? 9 : 6);
       Eigen::VectorXd rhs(A.rows());
-      A.topLeftCorner(3, 3) = Skew(p[kRight] - o);
-      A.topRightCorner(3, 3) = Skew(p[kLeft] - o);
+      A.block(0, 0, 3, 3) = Skew(p[kRight] - o);
+      A.block(0, 3, 3, 3) = Skew(p[kLeft] - o);
       rhs.head(3) = -(p_g - o).cross(weight);
       if (c.lifted) {
-        A.bottomLeftCorner(3, 3).setIdentity();
-        A.bottomRightCorner(3, 3).setIdentity();
+        A.block(0, 6, 3, 3).setIdentity();
+        A.block(3, 0, 3, 3).setIdentity();
+        A.block(3, 3, 3, 3).setIdentity();
         rhs.tail(3) = -weight;
       }
       const Eigen::VectorXd u = A.completeOrthogonalDecomposition().solve(rhs);
       f[kRight] += u.head(3);
-      f[kLeft] += u.tail(3);
+      f[kLeft] += u.segment(3, 3);
+      if (c.lifted) tau[kRight] = u.tail(3);
     } else {
       f[kRight].z() += c.rest_lift_n;
       f[kLeft].z() += c.rest_lift_n;
@@ -131,7 +136,7 @@ std::vector<Sample> Generate(const Config& c) {
                                 : Eigen::Matrix3d::Identity());
       m.orientation = Eigen::Quaterniond(Rn);
       m.force = f[h] + noise3(c.force_std_n);
-      m.torque = noise3(c.torque_std_nm);
+      m.torque = tau[h] + noise3(c.torque_std_nm);
     }
     if (c.outlier_fraction > 0.0 && u01(rng) < c.outlier_fraction) {
       s.hand[kRight].force += c.outlier_n * Eigen::Vector3d(0.3, -0.5, 0.81).normalized();

@@ -39,6 +39,9 @@ struct EstimatorOptions {
   double window_duration_s = 2.0;
   // Keep every N-th accepted sample. Default 4 (5 ms samples -> 20 ms, 100 samples per 2 s).
   int decimation = 4;
+  // Add the rigid-grasp consistency residual on every N-th kept sample (the hands' relative
+  // pose says the same thing in every sample). Default 5.
+  int consistency_decimation = 5;
   // Fold samples leaving the window into a linearised prior instead of forgetting them.
   bool marginalize = true;
 
@@ -65,11 +68,15 @@ struct EstimatorOptions {
   double function_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
-  ceres::LinearSolverType linear_solver_type = ceres::DENSE_QR;
+  ceres::LinearSolverType linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   int num_threads = 1;
 
   // ---- covariance and excitation ----
   bool compute_covariance = true;
+  // Recompute the covariance on every N-th Update only (it costs more than the warm-started
+  // solve); in between the summary repeats the last std/excitation with covariance_fresh =
+  // false. Default 5 (2 Hz at 10 Hz updates).
+  int covariance_every_n_updates = 5;
   // A scalar parameter counts as excited (determined by the data) when its posterior standard
   // deviation is below its threshold. Each threshold must be below the matching prior std, so a
   // prior alone never makes a parameter "excited".
@@ -117,6 +124,7 @@ struct EstimateSummary {
   std::string message;  // why, for anything but kOk; Ceres' brief report otherwise
   ObjectParameters estimate;
   bool covariance_available = false;
+  bool covariance_fresh = false;  // computed in this Update (else repeated from an earlier one)
   ParameterStd std;      // valid when covariance_available
   Excitation excited;    // all false unless covariance_available
   int iterations = 0;
@@ -200,9 +208,14 @@ class Estimator {
   bool have_last_t_ = false;
   double last_t_ = 0.0;
   long accepted_ = 0;
+  long kept_ = 0;
   int rejected_ = 0;
   int data_blocks_ = 0;
   int marginalized_ = 0;
+  long updates_ = 0;
+  bool have_cov_ = false;
+  ParameterStd last_std_;
+  Excitation last_excited_;
 
   // Marginal prior 0.5 x^T H x + b^T x over the blocks in marg_blocks_ (global blocks first).
   std::vector<double*> marg_blocks_;

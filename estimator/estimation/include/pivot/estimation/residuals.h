@@ -36,19 +36,36 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-// R_WB through one hand: R_WH * (R_BG Exp(d))^T.
+// M v and M^T v for a constant matrix: double x Jet products only (cheaper than Jet x Jet).
 template <typename T>
-Mat3<T> BoxRotation(const HandData& h, const T* grasp) {
-  Mat3<T> E;  // Exp(d), column-major like Eigen's default
-  ceres::AngleAxisToRotationMatrix(grasp + 3, E.data());
-  return h.R_WH.cast<T>() * E.transpose() * h.R_BG.transpose().cast<T>();
+Vec3<T> Mul(const Eigen::Matrix3d& M, const Vec3<T>& v) {
+  return Vec3<T>(M(0, 0) * v[0] + M(0, 1) * v[1] + M(0, 2) * v[2],
+                 M(1, 0) * v[0] + M(1, 1) * v[1] + M(1, 2) * v[2],
+                 M(2, 0) * v[0] + M(2, 1) * v[1] + M(2, 2) * v[2]);
+}
+template <typename T>
+Vec3<T> MulT(const Eigen::Matrix3d& M, const Vec3<T>& v) {
+  return Vec3<T>(M(0, 0) * v[0] + M(1, 0) * v[1] + M(2, 0) * v[2],
+                 M(0, 1) * v[0] + M(1, 1) * v[1] + M(2, 1) * v[2],
+                 M(0, 2) * v[0] + M(1, 2) * v[1] + M(2, 2) * v[2]);
 }
 
-// World position of box point x_B through one hand.
+// Box-frame direction u_B in the world through one hand: R_WH Exp(d)^T R_BG^T u_B.
+// (Rotating vectors instead of composing matrices keeps the Jet work small.)
+template <typename T>
+Vec3<T> BoxDirectionWorld(const HandData& h, const T* grasp, const Vec3<T>& u_B) {
+  const Vec3<T> y = MulT(h.R_BG, u_B);
+  const T minus_d[3] = {-grasp[3], -grasp[4], -grasp[5]};
+  Vec3<T> z;
+  ceres::AngleAxisRotatePoint(minus_d, y.data(), z.data());
+  return Mul(h.R_WH, z);
+}
+
+// World position of box point x_B through one hand: p_WH + R_WB (x_B - c).
 template <typename T>
 Vec3<T> BoxPointWorld(const HandData& h, const T* grasp, const Vec3<T>& x_B) {
   const Vec3<T> c(grasp[0], grasp[1], grasp[2]);
-  return h.p_WH.cast<T>() + BoxRotation(h, grasp) * (x_B - c);
+  return h.p_WH.cast<T>() + BoxDirectionWorld(h, grasp, Vec3<T>(x_B - c));
 }
 
 }  // namespace internal
@@ -61,11 +78,14 @@ struct RestingFloorResidual {
       : hand_(hand), vertices_(vertices), inv_std_(1.0 / position_std) {}
   template <typename T>
   bool operator()(const T* grasp, T* residual) const {
-    const internal::Mat3<T> R = internal::BoxRotation(hand_, grasp);
+    // z_k = p_z + e_z^T R_WB (v_k - c), and R_WB^T e_z = R_BG Exp(d) (R_WH^T e_z): one rotation.
+    const internal::Vec3<T> r3(T(hand_.R_WH(2, 0)), T(hand_.R_WH(2, 1)), T(hand_.R_WH(2, 2)));
+    internal::Vec3<T> a;
+    ceres::AngleAxisRotatePoint(grasp + 3, r3.data(), a.data());
+    const internal::Vec3<T> b = internal::Mul(hand_.R_BG, a);  // R_WB^T e_z, box frame
     const internal::Vec3<T> c(grasp[0], grasp[1], grasp[2]);
     for (int k = 0; k < 4; ++k) {
-      const internal::Vec3<T> x = hand_.p_WH.cast<T>() + R * (vertices_[k].cast<T>() - c);
-      residual[k] = x.z() * inv_std_;
+      residual[k] = (T(hand_.p_WH.z()) + b.dot(vertices_[k].cast<T>() - c)) * inv_std_;
     }
     return true;
   }
@@ -161,8 +181,8 @@ struct FreeBalanceResidual {
 };
 
 // Rigid grasp: both hands see the same box. Residuals: difference of the box origins implied by
-// the two hands (3, / position_std) and the rotation between the two implied box orientations
-// (angle-axis of R_right^T R_left, 3, / rotation_std). Parameters grasp_r[6], grasp_l[6].
+// the two hands (3, / position_std) and of the implied box x and y axes (3 + 3, / rotation_std;
+// for small differences |du| is the angle). 9 residuals; parameters grasp_r[6], grasp_l[6].
 struct GraspConsistencyResidual {
   GraspConsistencyResidual(const HandData& right, const HandData& left, double position_std,
                            double rotation_std)
@@ -173,13 +193,15 @@ struct GraspConsistencyResidual {
     const internal::Vec3<T> zero = internal::Vec3<T>::Zero();
     const internal::Vec3<T> o_r = internal::BoxPointWorld(right_, grasp_r, zero);
     const internal::Vec3<T> o_l = internal::BoxPointWorld(left_, grasp_l, zero);
-    const internal::Mat3<T> Rrl =
-        internal::BoxRotation(right_, grasp_r).transpose() * internal::BoxRotation(left_, grasp_l);
-    T aa[3];
-    ceres::RotationMatrixToAngleAxis(Rrl.data(), aa);
+    const internal::Vec3<T> ex(T(1.0), T(0.0), T(0.0)), ey(T(0.0), T(1.0), T(0.0));
+    const internal::Vec3<T> dx = internal::BoxDirectionWorld(right_, grasp_r, ex) -
+                                 internal::BoxDirectionWorld(left_, grasp_l, ex);
+    const internal::Vec3<T> dy = internal::BoxDirectionWorld(right_, grasp_r, ey) -
+                                 internal::BoxDirectionWorld(left_, grasp_l, ey);
     for (int k = 0; k < 3; ++k) {
       residual[k] = (o_r[k] - o_l[k]) * inv_pos_std_;
-      residual[3 + k] = aa[k] * inv_rot_std_;
+      residual[3 + k] = dx[k] * inv_rot_std_;
+      residual[6 + k] = dy[k] * inv_rot_std_;
     }
     return true;
   }
