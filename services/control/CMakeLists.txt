@@ -20,3 +20,6 @@ pivot_test(control_force_impedance_test
 pivot_test(control_balance_test
   SOURCES test/balance_test.cc
   LIBS pivot_control LABELS control TIMEOUT 60)
+pivot_test(control_wbik_stepper_test
+  SOURCES test/wbik_stepper_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)

@@ -30,7 +30,7 @@ bool WholeBodyIkOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(dt) && dt > 0.0)) err << "dt must be > 0; ";
   if (!(std::isfinite(momentum_gain) && momentum_gain >= 0.0 && momentum_gain * dt <= 1.0))
     err << "momentum_gain must be >= 0 with momentum_gain * dt <= 1; ";
-  const double w[] = {foot_weight, hand_position_weight, hand_orientation_weight, com_weight,
+  const double w[] = {foot_weight, hand_position_weight, hand_orientation_weight, hand_normal_weight, com_weight,
                       waist_height_weight, waist_orientation_weight, chest_weight, posture_weight};
   for (double x : w) {
     if (!(std::isfinite(x) && x >= 0.0)) {
@@ -38,6 +38,8 @@ bool WholeBodyIkOptions::IsValid(std::string* why) const {
       break;
     }
   }
+  if (!(std::isfinite(limit_margin) && limit_margin > 0.0)) err << "limit_margin must be > 0; ";
+  if (!(std::isfinite(limit_weight) && limit_weight >= 0.0)) err << "limit_weight must be >= 0; ";
   if (!(velocity_limit_fraction > 0.0 && velocity_limit_fraction <= 1.0))
     err << "velocity_limit_fraction must be in (0, 1]; ";
   if (!(std::isfinite(max_base_speed) && max_base_speed > 0.0)) err << "max_base_speed must be > 0; ";
@@ -63,6 +65,7 @@ WholeBodyIk::WholeBodyIk(const robot_model::Model& model, const WholeBodyIkOptio
   for (const char* name : {"hy", "hp", "rh", "lh"}) locked_.set(model.JointIndex(name));
   J_.setZero();
   Jc_.setZero();
+  Jn_.setZero();
   Reset(q_);
 }
 
@@ -72,7 +75,8 @@ void WholeBodyIk::Reset(const ConfigVector& q) {
   robot_model::ForwardKinematics(model_, q_, &data_);
 }
 
-void WholeBodyIk::AddPose(int frame, const Eigen::Isometry3d& target, double wp, double wo) {
+void WholeBodyIk::AddPose(int frame, const Eigen::Isometry3d& target, double wp, double wo,
+                          double wn) {
   const Eigen::Isometry3d& x = data_.frame_pose[frame];
   robot_model::FrameJacobian(model_, data_, frame, &J_);
   const Eigen::Vector3d ep = target.translation() - x.translation();
@@ -85,6 +89,16 @@ void WholeBodyIk::AddPose(int frame, const Eigen::Isometry3d& target, double wp,
     H_.noalias() += wo * Ja.transpose() * Ja;
     g_.noalias() += wo * Ja.transpose() * eo;
   }
+  if (wn > 0.0) {
+    // Frame z axis along the target's: e = z_t - z, d(z)/dt = omega x z = -[z]x omega.
+    const Eigen::Vector3d z = x.linear().col(2);
+    const Eigen::Vector3d en = target.linear().col(2) - z;
+    Eigen::Matrix3d skew;
+    skew << 0.0, -z.z(), z.y(), z.z(), 0.0, -z.x(), -z.y(), z.x(), 0.0;
+    Jn_.noalias() = -skew * Ja;
+    H_.noalias() += wn * Jn_.transpose() * Jn_;
+    g_.noalias() += wn * Jn_.transpose() * en;
+  }
 }
 
 bool WholeBodyIk::Iterate(const WholeBodyTargets& t, const Eigen::Vector2d& com_goal,
@@ -94,8 +108,8 @@ bool WholeBodyIk::Iterate(const WholeBodyTargets& t, const Eigen::Vector2d& com_
   g_.setZero();
   AddPose(f_rsole_, t.right_foot, o.foot_weight, o.foot_weight);
   AddPose(f_lsole_, t.left_foot, o.foot_weight, o.foot_weight);
-  if (t.track_right_hand) AddPose(f_rhand_, t.right_hand, o.hand_position_weight, o.hand_orientation_weight);
-  if (t.track_left_hand) AddPose(f_lhand_, t.left_hand, o.hand_position_weight, o.hand_orientation_weight);
+  if (t.track_right_hand) AddPose(f_rhand_, t.right_hand, o.hand_position_weight, o.hand_orientation_weight, o.hand_normal_weight);
+  if (t.track_left_hand) AddPose(f_lhand_, t.left_hand, o.hand_position_weight, o.hand_orientation_weight, o.hand_normal_weight);
 
   // CoM x, y (resolved momentum: the goal is p_g + P/M dt, fixed over the step's iterations).
   robot_model::ComJacobian(model_, data_, &Jc_);
@@ -128,6 +142,13 @@ bool WholeBodyIk::Iterate(const WholeBodyTargets& t, const Eigen::Vector2d& com_
   for (int j = 0; j < kNumJoints; ++j) {
     H_(6 + j, 6 + j) += o.posture_weight;
     g_[6 + j] += o.posture_weight * (posture_ref_[j] - q_[7 + j]);
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double d = std::min(q_[7 + j] - model_.lower_limits()[j], model_.upper_limits()[j] - q_[7 + j]);
+    if (d < o.limit_margin) {
+      const double s = 1.0 - std::max(0.0, d) / o.limit_margin;
+      H_(6 + j, 6 + j) += o.limit_weight * s * s;
+    }
   }
   H_.diagonal().array() += o.damping * o.damping;
   if (!H_.allFinite() || !g_.allFinite()) return false;
@@ -210,6 +231,8 @@ WholeBodyIkSummary WholeBodyIk::Step(const WholeBodyTargets& t) {
   };
   err(f_rhand_, t.right_hand, &s.right_hand_position_error, &s.right_hand_orientation_error);
   err(f_lhand_, t.left_hand, &s.left_hand_position_error, &s.left_hand_orientation_error);
+  s.right_hand_normal_error = (t.right_hand.linear().col(2) - FramePose(f_rhand_).linear().col(2)).norm();
+  s.left_hand_normal_error = (t.left_hand.linear().col(2) - FramePose(f_lhand_).linear().col(2)).norm();
   double p1, o1, p2, o2;
   err(f_rsole_, t.right_foot, &p1, &o1);
   err(f_lsole_, t.left_foot, &p2, &o2);

@@ -4,7 +4,7 @@
 // Weighted damped least squares on the 36 floating-base velocity columns (robot_model Jacobians):
 //   min_dv  sum_k w_k |J_k dv - e_k|^2 + posture_weight |dq - (q_ref - q)|^2 + lambda^2 |dv|^2
 // Tasks (rows): both soles, full pose (6 + 6); both hand pads (r_hand_contact / l_hand_contact),
-// position + full orientation (6 + 6); CoM x, y (2); waist height (1) and orientation (3); chest
+// position, pad normal and (weakly) full orientation; CoM x, y (2); waist height (1) and orientation (3); chest
 // orientation (3); joint posture (30). Priorities are expressed by weights three to six orders of
 // magnitude apart (feet > CoM > hands > waist, chest > posture), which with one warm-started
 // iteration per 5 ms step tracks smooth targets within a fraction of a millimetre.
@@ -32,19 +32,31 @@ namespace pivot::control {
 
 struct WholeBodyIkOptions {
   int iterations = 1;        // DLS iterations per Step (warm-started). [1, 50]
-  double damping = 1e-3;     // lambda
+  // lambda. Large on purpose: next to task weights of 1e3-1e6 it only acts near singular arm
+  // configurations, where it stops the wrists from spinning through the singularity.
+  double damping = 3.0;
   double dt = 0.005;         // control period [s]
   double momentum_gain = 20.0;  // k of P = k M (p~_g - p_g) [1/s]; k * dt must be <= 1
   // Weights. The CoM row asks for only k dt (10 %) of its error per step, so its weight is
   // effectively k dt * com_weight = 1e4 against the hands' 1e3.
   double foot_weight = 1e6;
   double hand_position_weight = 1e3;
-  double hand_orientation_weight = 10.0;  // rad vs m: 1 rad error ~ 0.1 m error
+  // Hand orientation: the pad normal (z axis of the pad frame) along the target's is firm
+  // (hand_normal_weight); the rotation about the normal is only weakly held
+  // (hand_orientation_weight on the full rotation error), which keeps the wrists away from their
+  // singular, fast-spinning solutions. rad vs m: 1 rad ~ 0.1 m at weight ratio 1e-2.
+  double hand_normal_weight = 10.0;
+  double hand_orientation_weight = 0.1;
   double com_weight = 1e5;
-  double waist_height_weight = 1.0;  // soft: the waist may lower to reach
+  double waist_height_weight = 10.0;  // soft: the waist may lower to reach
   double waist_orientation_weight = 10.0;
   double chest_weight = 1.0;
-  double posture_weight = 1e-3;
+  double posture_weight = 0.1;
+  // Joint-limit damping: within limit_margin [rad] of a limit a joint's motion is penalised with
+  // limit_weight * (1 - d / limit_margin)^2, so it approaches the limit smoothly instead of
+  // toggling between pinned and free (which makes the reference robot chatter at 100 Hz).
+  double limit_margin = 0.15;
+  double limit_weight = 1e3;
   // Fraction of each joint's URDF velocity limit usable per step (the rest is margin for the
   // servo). (0, 1].
   double velocity_limit_fraction = 0.8;
@@ -69,7 +81,9 @@ struct WholeBodyIkSummary {
   // Errors at the configuration after the step.
   double right_hand_position_error = 0.0;  // m
   double left_hand_position_error = 0.0;
-  double right_hand_orientation_error = 0.0;  // rad
+  double right_hand_orientation_error = 0.0;  // rad (full rotation)
+  double right_hand_normal_error = 0.0;       // |z_target - z| of the pad normal
+  double left_hand_normal_error = 0.0;
   double left_hand_orientation_error = 0.0;
   double foot_position_error = 0.0;  // max over both feet, m
   double foot_orientation_error = 0.0;
@@ -107,7 +121,7 @@ class WholeBodyIk {
 
  private:
   using Matrix36 = Eigen::Matrix<double, robot_model::kNv, robot_model::kNv>;
-  void AddPose(int frame, const Eigen::Isometry3d& target, double wp, double wo);
+  void AddPose(int frame, const Eigen::Isometry3d& target, double wp, double wo, double wn = 0.0);
   bool Iterate(const WholeBodyTargets& targets, const Eigen::Vector2d& com_goal,
                WholeBodyIkSummary* summary);
 
@@ -120,6 +134,7 @@ class WholeBodyIk {
   robot_model::Data data_;
   robot_model::Matrix6x36 J_;
   robot_model::Matrix3x36 Jc_;
+  robot_model::Matrix3x36 Jn_;
   Matrix36 H_, H_work_;
   robot_model::VelocityVector g_, dv_;
   Eigen::LLT<Matrix36> llt_;
