@@ -107,9 +107,36 @@ void Percentiles() {
 
 }  // namespace
 
+// DESIGN §10 calibration point on the current machine load: the bare 30-joint floating-base
+// multibody, 30 motors, 50 iterations, no contacts (no floor, no box; the robot falls freely).
+void Calibration() {
+  BulletOptions o;
+  o.box.enabled = false;
+  o.floor_enabled = false;
+  o.solver_iterations = 50;
+  BulletBackend b(o);
+  std::string err;
+  if (!b.Configure(&err) || !b.Activate(&err)) std::exit(1);
+  JointTargets t;
+  t.q = pivot::sim::HalfSittingPosture();
+  const int n = 1000;
+  std::vector<double> cpu_us;
+  for (int k = 0; k < n; ++k) {
+    const double a = ThreadCpuUs();
+    b.Write(t);
+    b.Advance();
+    cpu_us.push_back(ThreadCpuUs() - a);
+  }
+  std::sort(cpu_us.begin(), cpu_us.end());
+  std::printf("calibration (bare multibody, 30 motors, 50 iterations, no contacts): CPU median "
+              "%.1f us per 1 ms step (DESIGN reference ~140 us on an idle machine)\n",
+              cpu_us[n / 2] / 5.0);
+}
+
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  Calibration();
   Percentiles();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

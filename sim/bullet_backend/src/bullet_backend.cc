@@ -422,7 +422,7 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
 
   // Floor: a large static box whose top face is z = 0 (box-box contacts give exact face
   // manifolds, four corners per sole).
-  {
+  if (o.floor_enabled) {
     auto shape = std::make_unique<btBoxShape>(btVector3(50.0, 50.0, 0.5));
     floor = std::make_unique<btCollisionObject>();
     floor->setCollisionShape(shape.get());
@@ -567,11 +567,13 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
     if (np == 0) continue;
     const btCollisionObject* a = man->getBody0();
     const btCollisionObject* b = man->getBody1();
-    if ((a == box.get() && b == floor.get()) || (b == box.get() && a == floor.get())) {
+    if (box && floor &&
+        ((a == box.get() && b == floor.get()) || (b == box.get() && a == floor.get()))) {
       for (int k = 0; k < np; ++k) {
         const btManifoldPoint& pt = man->getContactPoint(k);
         if (pt.getDistance() <= 0.001 && box_floor < TruthSample::kMaxContacts) {
-          const btVector3& p = (a == floor.get()) ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+          const btVector3& p =
+              (a == floor.get()) ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
           truth.box_floor_contacts[box_floor++] = {p.x(), p.y(), p.z()};
         }
       }

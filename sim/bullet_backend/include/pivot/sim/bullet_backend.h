@@ -127,6 +127,10 @@ struct BulletOptions {
   // (false: cheaper; the robot then cannot land on its knees when it falls).
   bool collide_all_links = true;
 
+  // The floor. Off only for calibration runs (a free-falling robot: the DESIGN §10 "bare
+  // multibody, no contacts" reference point).
+  bool floor_enabled = true;
+
   BoxOptions box;
   NoiseOptions noise;
 
