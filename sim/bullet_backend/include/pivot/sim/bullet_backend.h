@@ -35,8 +35,10 @@
 // compensation of the distal mass's gravity and inertia (hrpsys' force-sensor offset removal),
 // so consumers can use it directly as the contact wrench.
 //
-// Thread-compatibility: one instance per thread; no global state (Bullet's contact callbacks
-// are not used).
+// Thread-compatibility: one instance per thread. Bullet's global contact callbacks and
+// thresholds are left untouched; instances share only Bullet's internal statistics counters.
+// Joint limits are enforced on the command path (CommandGuard), not by limit constraints: a
+// servo overpowered by a load can be pushed past a limit, as a real one can.
 #pragma once
 
 #include <array>
