@@ -23,3 +23,6 @@ pivot_test(control_balance_test
 pivot_test(control_wbik_stepper_test
   SOURCES test/wbik_stepper_test.cc
   LIBS pivot_control LABELS control TIMEOUT 60)
+pivot_test(control_controller_test
+  SOURCES test/controller_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)

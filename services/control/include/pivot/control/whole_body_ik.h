@@ -5,8 +5,8 @@
 //   min_dv  sum_k w_k |J_k dv - e_k|^2 + posture_weight |dq - (q_ref - q)|^2 + lambda^2 |dv|^2
 // Tasks (rows): both soles, full pose (6 + 6); both hand pads (r_hand_contact / l_hand_contact),
 // position, pad normal and (weakly) full orientation; CoM x, y (2); waist height (1) and orientation (3); chest
-// orientation (3); joint posture (30). Priorities are expressed by weights three to six orders of
-// magnitude apart (feet > CoM > hands > waist, chest > posture), which with one warm-started
+// orientation (3); joint posture (30). Priorities are expressed by weights one to seven orders of
+// magnitude apart (feet > CoM ~ hands > waist, chest > posture), which with one warm-started
 // iteration per 5 ms step tracks smooth targets within a fraction of a millimetre.
 //
 // The CoM task is resolved momentum control (Kajita et al. 2003, paper §4.4): the step asks for
@@ -38,9 +38,9 @@ struct WholeBodyIkOptions {
   double dt = 0.005;         // control period [s]
   double momentum_gain = 20.0;  // k of P = k M (p~_g - p_g) [1/s]; k * dt must be <= 1
   // Weights. The CoM row asks for only k dt (10 %) of its error per step, so its weight is
-  // effectively k dt * com_weight = 1e4 against the hands' 1e3.
+  // effectively k dt * com_weight = 1e4, level with the hands; the feet are two orders above.
   double foot_weight = 1e6;
-  double hand_position_weight = 1e3;
+  double hand_position_weight = 1e4;
   // Hand orientation: the pad normal (z axis of the pad frame) along the target's is firm
   // (hand_normal_weight); the rotation about the normal is only weakly held
   // (hand_orientation_weight on the full rotation error), which keeps the wrists away from their

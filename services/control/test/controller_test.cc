@@ -1,0 +1,184 @@
+// PivotController closed loop on a kinematic plant: perfect position servos, spring pads on a box
+// that follows the plan (paper Table 2 + one 50 mm step pair).
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pivot/control/pivot_controller.h"
+#include "test_common.h"
+
+namespace pivot::control {
+namespace {
+
+using pivot_geometry::BoxGeometry;
+using pivot_geometry::FloorPose;
+using pivot_geometry::PivotStep;
+
+struct RunStats {
+  std::vector<Phase> phases;  // distinct phases in order
+  double grasp_done_t = -1.0;
+  double min_manip_force = 1e9, max_manip_force = 0.0, mean_manip_force = 0.0;
+  double max_ps_error = 0.0;
+  double max_hand_error_manip = 0.0;
+  double max_hand_error_step = 0.0;
+  double min_com_margin_step = 1.0;
+  double max_abs_waist_offset_x = 0.0;
+  int steps_done = 0;
+  Phase final_phase = Phase::kIdle;
+  Eigen::Vector3d rf0, lf0, rf1, lf1;
+  bool joints_in_limits = true;
+};
+
+RunStats RunPaperScene(double box_x, double hand_load, int max_ticks = 6000) {
+  const auto& m = testing::TheModel();
+  ControllerOptions o;
+  PivotController c(m, o);
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  std::vector<PivotStep> steps = pivot_geometry::PaperTable2Sequence();
+  steps.push_back(PivotStep::RobotStep(0.05, 0.0));
+  std::string why;
+  EXPECT_TRUE(c.LoadPlan(box, FloorPose{box_x, 0.0, 0.0}, steps, &why)) << why;
+  testing::KinematicPlant plant(m);
+  plant.hand_vertical_load = hand_load;
+  ControllerOutputs out;
+  RunStats r;
+  int manip_n = 0;
+  c.Start();
+  pivot_geometry::BoxPose3 box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{box_x, 0, 0});
+  for (int i = 0; i < max_ticks; ++i) {
+    const ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    c.Update(in, &out);
+    plant.Apply(c, out);
+    box_pose = out.box_planned;
+    if (i == 0) {
+      r.rf0 = c.ik().FramePose(c.ik().right_foot_frame()).translation();
+      r.lf0 = c.ik().FramePose(c.ik().left_foot_frame()).translation();
+    }
+    if (r.phases.empty() || r.phases.back() != out.phase) r.phases.push_back(out.phase);
+    for (int j = 0; j < robot_model::kNumJoints; ++j) {
+      if (!(out.q_command[j] >= m.lower_limits()[j] - 1e-12 && out.q_command[j] <= m.upper_limits()[j] + 1e-12))
+        r.joints_in_limits = false;
+    }
+    if (out.phase == Phase::kManipulate) {
+      if (r.grasp_done_t < 0.0) r.grasp_done_t = i * 0.005;
+      r.min_manip_force = std::min({r.min_manip_force, out.right_force, out.left_force});
+      r.max_manip_force = std::max({r.max_manip_force, out.right_force, out.left_force});
+      r.mean_manip_force += 0.5 * (out.right_force + out.left_force);
+      ++manip_n;
+      r.max_hand_error_manip = std::max({r.max_hand_error_manip, out.right_hand_error, out.left_hand_error});
+      // p_s error once the balance loop has had a moment after the grasp (0.5 s).
+      if (out.sequence_time > 0.5) r.max_ps_error = std::max(r.max_ps_error, (out.p_s - out.p_s_desired).norm());
+    }
+    if (out.phase == Phase::kStep) {
+      r.max_hand_error_step = std::max({r.max_hand_error_step, out.right_hand_error, out.left_hand_error});
+      r.min_com_margin_step = std::min(r.min_com_margin_step, out.com_margin);
+    }
+    r.max_abs_waist_offset_x = std::max(r.max_abs_waist_offset_x, std::abs(out.waist_offset.x()));
+    if (out.phase == Phase::kDone || out.phase == Phase::kFault) break;
+  }
+  if (manip_n > 0) r.mean_manip_force /= manip_n;
+  r.steps_done = out.steps_done;
+  r.final_phase = out.phase;
+  if (out.phase == Phase::kFault) std::printf("fault: %s\n", out.message);
+  r.rf1 = c.ik().FramePose(c.ik().right_foot_frame()).translation();
+  r.lf1 = c.ik().FramePose(c.ik().left_foot_frame()).translation();
+  return r;
+}
+
+TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
+  const RunStats r = RunPaperScene(0.38, 10.0);
+  std::printf("grasp settled at %.2f s; manip force min %.1f mean %.1f max %.1f N; max p_s error "
+              "%.2f mm; hand error manip %.2f mm, step %.2f mm; CoM margin while stepping %.1f mm; "
+              "waist offset %.1f mm\n", r.grasp_done_t, r.min_manip_force, r.mean_manip_force,
+              r.max_manip_force, 1e3 * r.max_ps_error, 1e3 * r.max_hand_error_manip,
+              1e3 * r.max_hand_error_step, 1e3 * r.min_com_margin_step, 1e3 * r.max_abs_waist_offset_x);
+  ASSERT_EQ(r.final_phase, Phase::kDone);
+  // Start() was called before the first Update, so kIdle is left at once.
+  const std::vector<Phase> expected = {Phase::kApproach, Phase::kGrasp,
+                                       Phase::kManipulate, Phase::kStep, Phase::kManipulate,
+                                       Phase::kRelease, Phase::kDone};
+  for (Phase p : r.phases) std::printf("%s ", PhaseName(p));
+  std::printf("\n");
+  ASSERT_EQ(r.phases.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(r.phases[i], expected[i]) << i;
+  EXPECT_LT(r.grasp_done_t, 2.5);          // 1 s approach, then the squeeze settles
+  EXPECT_GT(r.min_manip_force, 10.0);      // never below 10 N while manipulating
+  EXPECT_NEAR(r.mean_manip_force, 25.0, 3.0);
+  EXPECT_LT(r.max_ps_error, 0.01);         // p_s held at the support centre
+  EXPECT_LT(r.max_hand_error_manip, 0.005);
+  EXPECT_LT(r.max_hand_error_step, 0.005); // hands held on the box while stepping
+  EXPECT_GT(r.min_com_margin_step, 0.01);
+  EXPECT_GT(r.max_abs_waist_offset_x, 0.003);  // the hand loads did require a waist shift
+  EXPECT_EQ(r.steps_done, 1);
+  EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.05, 1e-3);
+  EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.05, 1e-3);
+  EXPECT_TRUE(r.joints_in_limits);
+}
+
+TEST(PivotController, NonFiniteInputFaultsAndHoldsTheLastCommand) {
+  const auto& m = testing::TheModel();
+  PivotController c(m, ControllerOptions());
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  std::string why;
+  ASSERT_TRUE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
+  testing::KinematicPlant plant(m);
+  ControllerOutputs out;
+  c.Start();
+  const auto bp = pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0});
+  for (int i = 0; i < 100; ++i) {
+    c.Update(plant.Sense(c, box, bp, 0.62), &out);
+    plant.Apply(c, out);
+  }
+  ASSERT_EQ(out.phase, Phase::kApproach);
+  const robot_model::JointVector held = out.q_command;
+  ControllerInputs bad = plant.Sense(c, box, bp, 0.62);
+  bad.wrench_right[1] = std::numeric_limits<double>::quiet_NaN();
+  c.Update(bad, &out);
+  EXPECT_EQ(out.phase, Phase::kFault);
+  EXPECT_NE(std::string(out.message).find("non-finite"), std::string::npos);
+  EXPECT_EQ(out.q_command, held);
+  // Stays in the safe hold with good inputs too, until Reset.
+  c.Update(plant.Sense(c, box, bp, 0.62), &out);
+  EXPECT_EQ(out.phase, Phase::kFault);
+  EXPECT_EQ(out.q_command, held);
+  // A new plan is accepted in kFault; Reset returns to idle.
+  EXPECT_TRUE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
+  c.Reset();
+  c.Update(plant.Sense(c, box, bp, 0.62), &out);
+  EXPECT_EQ(out.phase, Phase::kIdle);
+}
+
+TEST(PivotController, RefusesBadPlansAndOptions) {
+  const auto& m = testing::TheModel();
+  PivotController c(m, ControllerOptions());
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  std::string why;
+  std::vector<PivotStep> steps = pivot_geometry::PaperTable2Sequence();
+  steps[1].angle_rad = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, steps, &why));
+  EXPECT_FALSE(why.empty());
+  EXPECT_FALSE(c.has_plan());
+  steps = pivot_geometry::PaperTable2Sequence();
+  steps.push_back(PivotStep::RobotStep(0.5, 0.0));  // beyond max_step_length
+  EXPECT_FALSE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, steps, &why));
+  EXPECT_NE(why.find("step 6"), std::string::npos) << why;
+  const BoxGeometry low(0.2, 0.35, 0.5);  // grasp height 0.62 above the top
+  EXPECT_FALSE(c.LoadPlan(low, FloorPose{0.38, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
+  // Start without a plan: stays idle.
+  testing::KinematicPlant plant(m);
+  ControllerOutputs out;
+  c.Start();
+  c.Update(plant.Sense(c, box, pivot_geometry::BoxPose3(), 0.62), &out);
+  EXPECT_EQ(out.phase, Phase::kIdle);
+  ControllerOptions o;
+  o.impedance.dt = 0.001;  // inconsistent periods
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("dt"), std::string::npos);
+  EXPECT_THROW(PivotController(m, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pivot::control
