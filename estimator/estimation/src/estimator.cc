@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -132,7 +133,8 @@ bool EstimatorOptions::IsValid(std::string* why) const {
                             {"grasp_rotation_excited_std_rad", grasp_rotation_excited_std_rad},
                             {"max_force_n", max_force_n},
                             {"max_torque_nm", max_torque_nm},
-                            {"max_position_m", max_position_m}};
+                            {"max_position_m", max_position_m},
+                            {"vertex_inference_margin_m", vertex_inference_margin_m}};
   for (const Named& n : positive) {
     if (!PositiveFinite(n.value)) {
       std::ostringstream os;
@@ -233,7 +235,7 @@ void Estimator::Reset() {
 
 void Estimator::LoadParameters(const ObjectParameters& p) {
   mass_[0] = p.mass;
-  for (int i = 0; i < 3; ++i) com_[i] = p.com[i];
+  for (int i = 0; i < 3; ++i) com_[i] = p.mass * p.com[i];  // first moment h = M p_g
   for (int h = 0; h < 2; ++h) {
     for (int i = 0; i < 3; ++i) {
       grasp_[h][i] = p.grasp[h].contact_point[i];
@@ -244,7 +246,8 @@ void Estimator::LoadParameters(const ObjectParameters& p) {
 
 void Estimator::StoreCurrent() {
   current_.mass = mass_[0];
-  current_.com = Eigen::Vector3d(com_[0], com_[1], com_[2]);
+  const double m = std::abs(mass_[0]) > 1e-9 ? mass_[0] : 1e-9;
+  current_.com = Eigen::Vector3d(com_[0], com_[1], com_[2]) / m;
   for (int h = 0; h < 2; ++h) {
     current_.grasp[h].contact_point = Eigen::Vector3d(grasp_[h][0], grasp_[h][1], grasp_[h][2]);
     current_.grasp[h].rotation = Eigen::Vector3d(grasp_[h][3], grasp_[h][4], grasp_[h][5]);
@@ -272,8 +275,10 @@ void Estimator::BuildProblem() {
     problem_->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, mass_);
   }
   {
-    ceres::Matrix A = ceres::Matrix::Identity(3, 3) / options_.com_prior_std_m;
-    ceres::Vector b = nominal.com;
+    // On the first moment h = M p_g: mean M0 p0, std M0 * com_prior_std_m.
+    ceres::Matrix A =
+        ceres::Matrix::Identity(3, 3) / (nominal.mass * options_.com_prior_std_m);
+    ceres::Vector b = nominal.mass * nominal.com;
     problem_->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, com_);
   }
   for (int h = 0; h < 2; ++h) {
@@ -294,7 +299,7 @@ void Estimator::BuildProblem() {
   marg_b_ = Eigen::VectorXd::Zero(kGlobalSize);
 }
 
-Vertex Estimator::LowestVertex(const Sample& s) const {
+bool Estimator::LowestVertex(const Sample& s, Vertex* vertex) const {
   auto iso = [](const HandMeasurement& m) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = m.orientation.normalized().toRotationMatrix();
@@ -305,16 +310,18 @@ Vertex Estimator::LowestVertex(const Sample& s) const {
       BoxPoseFromHands(model_, iso(s.hand[kRight]), iso(s.hand[kLeft]), current_.grasp);
   const Vertex all[4] = {Vertex::kNearRight, Vertex::kNearLeft, Vertex::kFarRight,
                          Vertex::kFarLeft};
+  double z[4];
   int best = 0;
-  double best_z = 0.0;
   for (int k = 0; k < 4; ++k) {
-    const double z = (T_WB * bottom_vertices_[k]).z();
-    if (k == 0 || z < best_z) {
-      best = k;
-      best_z = z;
-    }
+    z[k] = (T_WB * bottom_vertices_[k]).z();
+    if (z[k] < z[best]) best = k;
   }
-  return all[best];
+  double second = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) {
+    if (k != best) second = std::min(second, z[k]);
+  }
+  *vertex = all[best];
+  return second - z[best] > options_.vertex_inference_margin_m;
 }
 
 void Estimator::AddBlock(WindowSample* ws, ceres::CostFunction* cost, std::vector<double*> params) {
@@ -380,10 +387,18 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
   ws->t = s.t;
   ws->phase = s.phase;
   const double ps = options_.position_std_m;
-  const bool pivoting = s.phase == Phase::kInclined || s.phase == Phase::kRotating;
-
+  bool pivoting = s.phase == Phase::kInclined || s.phase == Phase::kRotating;
+  Vertex v = Vertex::kNearRight;
   if (pivoting) {
-    const Vertex v = s.vertex.has_value() ? *s.vertex : LowestVertex(s);
+    if (s.vertex.has_value()) {
+      v = *s.vertex;
+    } else if (!LowestVertex(s, &v)) {
+      // Nearly flat (start of an incline): which vertex carries the box is not clear yet, so
+      // use the sample for the grasp consistency only.
+      pivoting = false;
+    }
+  }
+  if (pivoting) {
     if (open_episode_ < 0 || open_vertex_ != v || episodes_.count(open_episode_) == 0) {
       auto e = std::make_unique<Episode>();
       e->id = next_episode_id_++;
@@ -685,7 +700,8 @@ EstimateSummary Estimator::Update() {
     co.num_threads = options_.num_threads;
     co.null_space_rank = -1;
     std::vector<std::pair<const double*, const double*>> blocks = {
-        {mass_, mass_}, {com_, com_}, {grasp_[0], grasp_[0]}, {grasp_[1], grasp_[1]}};
+        {mass_, mass_}, {mass_, com_}, {com_, com_}, {grasp_[0], grasp_[0]},
+        {grasp_[1], grasp_[1]}};
     // Dense SVD: fastest here (a few dozen parameters) and safe if the Jacobian were ever rank
     // deficient; sparse QR is the fallback.
     auto cov = std::make_unique<ceres::Covariance>(co);
@@ -697,17 +713,30 @@ EstimateSummary Estimator::Update() {
     }
     if (computed) {
       double cm = 0.0;
-      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cc;
+      Eigen::Matrix<double, 1, 3> cmh;
+      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> chh;
       Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cg[2];
       bool ok = cov->GetCovarianceBlock(mass_, mass_, &cm) &&
-                cov->GetCovarianceBlock(com_, com_, cc.data()) &&
+                cov->GetCovarianceBlock(mass_, com_, cmh.data()) &&
+                cov->GetCovarianceBlock(com_, com_, chh.data()) &&
                 cov->GetCovarianceBlock(grasp_[0], grasp_[0], cg[0].data()) &&
                 cov->GetCovarianceBlock(grasp_[1], grasp_[1], cg[1].data());
       if (ok) {
         out.covariance_available = true;
         out.covariance_fresh = true;
         out.std.mass = std::sqrt(std::max(0.0, cm));
-        out.std.com = cc.diagonal().cwiseMax(0.0).cwiseSqrt();
+        // p_g = h / M: first-order propagation of the (M, h) covariance.
+        Eigen::Matrix4d C;
+        C(0, 0) = cm;
+        C.block<1, 3>(0, 1) = cmh;
+        C.block<3, 1>(1, 0) = cmh.transpose();
+        C.block<3, 3>(1, 1) = chh;
+        const double M = current_.mass;
+        Eigen::Matrix<double, 3, 4> J;
+        J.col(0) = -current_.com / M;
+        J.rightCols<3>() = Eigen::Matrix3d::Identity() / M;
+        const Eigen::Matrix3d Cg = J * C * J.transpose();
+        out.std.com = Cg.diagonal().cwiseMax(0.0).cwiseSqrt();
         for (int h = 0; h < 2; ++h) out.std.grasp[h] = cg[h].diagonal().cwiseMax(0.0).cwiseSqrt();
         out.excited.mass = out.std.mass < options_.mass_excited_std_kg;
         for (int i = 0; i < 3; ++i) out.excited.com[i] = out.std.com[i] < options_.com_excited_std_m;

@@ -26,7 +26,7 @@ HandData Hand(const EstimationModel& m, Hand h, const HandMeasurement& s) {
 
 void Pack(const ObjectParameters& p, double* mass, double* com, double g[2][6]) {
   mass[0] = p.mass;
-  for (int i = 0; i < 3; ++i) com[i] = p.com[i];
+  for (int i = 0; i < 3; ++i) com[i] = p.mass * p.com[i];  // first moment h = M p_g
   for (int h = 0; h < 2; ++h) {
     for (int i = 0; i < 3; ++i) {
       g[h][i] = p.grasp[h].contact_point[i];

@@ -89,6 +89,10 @@ struct EstimatorOptions {
   double max_force_n = 500.0;    // |f| per hand above this: spike, sample rejected
   double max_torque_nm = 100.0;  // |tau| per hand
   double max_position_m = 50.0;  // |p| per hand
+  // Pivot samples without a vertex label: the lowest bottom vertex (current estimate) is taken
+  // as nu once it is this much lower than the next one; before that (nearly flat) the sample
+  // is used for grasp consistency only. Default 5 mm (about 1.4 deg of tilt on the paper box).
+  double vertex_inference_margin_m = 0.005;
 
   bool IsValid(std::string* why) const;
 };
@@ -186,7 +190,9 @@ class Estimator {
   void ReleaseEpisodeIfDead(int id);
   void StoreCurrent();
   void LoadParameters(const ObjectParameters& p);
-  Vertex LowestVertex(const Sample& s) const;
+  // Bottom vertex lowest in the current box-pose estimate; false if it is not lower than the
+  // others by vertex_inference_margin_m.
+  bool LowestVertex(const Sample& s, Vertex* vertex) const;
 
   EstimationModel model_;
   EstimatorOptions options_;
@@ -196,7 +202,7 @@ class Estimator {
   std::unique_ptr<ceres::Problem> problem_;
   // Parameter blocks (stable addresses).
   double mass_[1];
-  double com_[3];
+  double com_[3];  // first mass moment h = M p_g (box frame), not p_g itself
   double grasp_[2][6];
   ObjectParameters current_;
 

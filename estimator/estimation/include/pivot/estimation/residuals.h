@@ -5,7 +5,10 @@
 //
 // Parameter blocks (the Estimator's layout):
 //   mass[1]           kg
-//   com[3]            CoM in the box frame, m
+//   moment[3]         first mass moment h = M * p_g in the box frame, kg m (p_g = h / M is the
+//                     CoM). The moment balances are linear in (M, h) for fixed grasp geometry,
+//                     so a residual linearised before M is known (marginalisation) stays exact
+//                     in these coordinates; with (M, p_g) the frozen product M p_g biases M.
 //   grasp_i[6]        hand i's grasp offset: [0..2] contact point in the box frame (m),
 //                     [3..5] angle-axis rotation relative to the nominal grasp frame (rad)
 //   nu[2]             world x, y of the pivot vertex of one pivot episode; its z is 0 (the box
@@ -68,6 +71,14 @@ Vec3<T> BoxPointWorld(const HandData& h, const T* grasp, const Vec3<T>& x_B) {
   return h.p_WH.cast<T>() + BoxDirectionWorld(h, grasp, Vec3<T>(x_B - c));
 }
 
+// World first mass moment M p_g,W through one hand: M p_WH + R_WB (h - M c).
+template <typename T>
+Vec3<T> MassMomentWorld(const HandData& hd, const T* grasp, const T& mass, const T* h) {
+  const Vec3<T> c(grasp[0], grasp[1], grasp[2]);
+  const Vec3<T> hb(h[0], h[1], h[2]);
+  return hd.p_WH.cast<T>() * mass + BoxDirectionWorld(hd, grasp, Vec3<T>(hb - c * mass));
+}
+
 }  // namespace internal
 
 // (c) Resting: the bottom face lies on the floor, so the world z of the four bottom vertices,
@@ -116,9 +127,9 @@ struct PivotPointResidual {
 // the floor reaction f_0 has no moment about nu, so
 //   sum_i [(p_i - nu) x f_i + tau_i] + (p_g - nu) x (M g) = 0.
 // The vertical component carries no gravity term (and a real contact patch can resist a little
-// twist), so only the two horizontal components are residuals. p_g (world) is the CoM seen
-// through both hands, averaged. 2 residuals; parameters mass[1], com[3], grasp_r[6],
-// grasp_l[6], nu[2].
+// twist), so only the two horizontal components are residuals. M p_g (world) is the first mass
+// moment seen through both hands, averaged. 2 residuals; parameters mass[1], moment[3],
+// grasp_r[6], grasp_l[6], nu[2].
 struct PivotMomentResidual {
   PivotMomentResidual(const HandData& right, const HandData& left, double gravity,
                       bool use_torques, double moment_std)
@@ -130,17 +141,16 @@ struct PivotMomentResidual {
     total_force_ = right.force + left.force;
   }
   template <typename T>
-  bool operator()(const T* mass, const T* com, const T* grasp_r, const T* grasp_l, const T* nu,
-                  T* residual) const {
-    const internal::Vec3<T> g_B(com[0], com[1], com[2]);
-    const internal::Vec3<T> p_g = T(0.5) * (internal::BoxPointWorld(right_, grasp_r, g_B) +
-                                            internal::BoxPointWorld(left_, grasp_l, g_B));
+  bool operator()(const T* mass, const T* moment, const T* grasp_r, const T* grasp_l,
+                  const T* nu, T* residual) const {
+    const internal::Vec3<T> Mp = T(0.5) * (internal::MassMomentWorld(right_, grasp_r, mass[0], moment) +
+                                           internal::MassMomentWorld(left_, grasp_l, mass[0], moment));
     const internal::Vec3<T> n(nu[0], nu[1], T(0.0));
-    const internal::Vec3<T> weight(T(0.0), T(0.0), -mass[0] * gravity_);
-    const internal::Vec3<T> m =
-        hand_moment_.cast<T>() - n.cross(total_force_.cast<T>()) + (p_g - n).cross(weight);
-    residual[0] = m.x() * inv_std_;
-    residual[1] = m.y() * inv_std_;
+    // (M p_g - M nu) x (0, 0, -g) = -g ((M p_g - M nu)_y, -(M p_g - M nu)_x, 0)
+    const internal::Vec3<T> d = Mp - n * mass[0];
+    const internal::Vec3<T> hm = hand_moment_.cast<T>() - n.cross(total_force_.cast<T>());
+    residual[0] = (hm.x() - gravity_ * d.y()) * inv_std_;
+    residual[1] = (hm.y() + gravity_ * d.x()) * inv_std_;
     return true;
   }
   HandData right_, left_;
@@ -149,8 +159,9 @@ struct PivotMomentResidual {
   Eigen::Vector3d hand_moment_, total_force_;
 };
 
-// Free (lifted) box, eq. (3)-(4) with f_0 = 0: sum f_i + M g = 0 and the moment about the CoM
-// sum_i [(p_i - p_g) x f_i + tau_i] = 0. 6 residuals; parameters mass, com, grasp_r, grasp_l.
+// Free (lifted) box, eqs. (3)-(4) with f_0 = 0: sum f_i + M g = 0 and the moment about the world
+// origin sum_i [p_i x f_i + tau_i] + (M p_g) x g = 0 (linear in M and h). 6 residuals;
+// parameters mass[1], moment[3], grasp_r[6], grasp_l[6].
 struct FreeBalanceResidual {
   FreeBalanceResidual(const HandData& right, const HandData& left, double gravity,
                       bool use_torques, double force_std, double moment_std)
@@ -161,17 +172,17 @@ struct FreeBalanceResidual {
     total_force_ = right.force + left.force;
   }
   template <typename T>
-  bool operator()(const T* mass, const T* com, const T* grasp_r, const T* grasp_l,
+  bool operator()(const T* mass, const T* moment, const T* grasp_r, const T* grasp_l,
                   T* residual) const {
-    const internal::Vec3<T> g_B(com[0], com[1], com[2]);
-    const internal::Vec3<T> p_g = T(0.5) * (internal::BoxPointWorld(right_, grasp_r, g_B) +
-                                            internal::BoxPointWorld(left_, grasp_l, g_B));
+    const internal::Vec3<T> Mp = T(0.5) * (internal::MassMomentWorld(right_, grasp_r, mass[0], moment) +
+                                           internal::MassMomentWorld(left_, grasp_l, mass[0], moment));
     const internal::Vec3<T> F = total_force_.cast<T>();
-    const internal::Vec3<T> m = hand_moment_.cast<T>() - p_g.cross(F);
     residual[0] = F.x() * inv_force_std_;
     residual[1] = F.y() * inv_force_std_;
     residual[2] = (F.z() - mass[0] * gravity_) * inv_force_std_;
-    for (int k = 0; k < 3; ++k) residual[3 + k] = m[k] * inv_moment_std_;
+    residual[3] = (hand_moment_.x() - gravity_ * Mp.y()) * inv_moment_std_;
+    residual[4] = (hand_moment_.y() + gravity_ * Mp.x()) * inv_moment_std_;
+    residual[5] = T(hand_moment_.z()) * inv_moment_std_;
     return true;
   }
   HandData right_, left_;
