@@ -110,7 +110,9 @@ TEST(EstimationEstimator, OtherSeedsAndUnlabelledVertex) {
     EXPECT_TRUE(s.excited.ComHorizontal());
     // Unlabelled, the nearly flat start of each incline is not used (vertex not yet clear), so
     // the mass std is larger; it is still honest.
-    if (cfg.give_vertex) EXPECT_TRUE(s.excited.mass);
+    if (cfg.give_vertex) {
+      EXPECT_TRUE(s.excited.mass);
+    }
     EXPECT_LT(std::abs(s.estimate.mass - cfg.truth.mass), 4.0 * s.std.mass);
   }
 }
