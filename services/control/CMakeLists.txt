@@ -26,3 +26,12 @@ pivot_test(control_wbik_stepper_test
 pivot_test(control_controller_test
   SOURCES test/controller_test.cc
   LIBS pivot_control LABELS control TIMEOUT 60)
+# Own executable: replaces the global operator new to count allocations.
+pivot_test(control_alloc_test
+  SOURCES test/alloc_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)
+
+# Benchmark (not a CTest test): build/bin/bench_control
+add_executable(bench_control bench/bench_control.cc)
+target_link_libraries(bench_control PRIVATE pivot_control benchmark::benchmark)
+pivot_strict(bench_control)
