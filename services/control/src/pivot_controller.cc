@@ -304,10 +304,12 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           stepping = StartStep(segs[idx].step.distance_m, segs[idx].step.lateral_m,
                                segs[idx].step.turn_rad);
           if (!stepping) Fault(message_, out);
-        } else if (o.auto_step && prev >= 0 && idx != prev && auto_step_after_ != prev &&
+        } else if (o.auto_step && prev >= 0 && auto_step_after_ != prev &&
                    segs[prev].step.type != StepType::kStep && !segs[prev].end.inclined &&
-                   segs[idx].step.type != StepType::kStep) {
-          // Paper Fig. 2: the box moved more than D since the last step -> step towards it.
+                   ((idx != prev && segs[idx].step.type != StepType::kStep) ||
+                    (idx == prev && t_next >= trajectory_.duration() - 1e-9))) {
+          // Paper Fig. 2: after a primitive (also the last one), if the box moved more than D
+          // since the last step, step towards it (unless the plan's next item is a step).
           auto_step_after_ = prev;
           const Eigen::Vector2d moved = segs[prev].end_pose.translation.head<2>() - box_at_last_step_;
           const Eigen::Vector2d fwd(std::cos(targets_.heading), std::sin(targets_.heading));

@@ -32,13 +32,14 @@ struct RunStats {
   bool joints_in_limits = true;
 };
 
-RunStats RunPaperScene(double box_x, double hand_load, int max_ticks = 6000) {
+RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
+                       int max_ticks = 6000) {
   const auto& m = testing::TheModel();
   ControllerOptions o;
   PivotController c(m, o);
   const BoxGeometry box(0.2, 0.35, 1.2);
   std::vector<PivotStep> steps = pivot_geometry::PaperTable2Sequence();
-  steps.push_back(PivotStep::RobotStep(0.05, 0.0));
+  if (explicit_step) steps.push_back(PivotStep::RobotStep(0.05, 0.0));
   std::string why;
   EXPECT_TRUE(c.LoadPlan(box, FloorPose{box_x, 0.0, 0.0}, steps, &why)) << why;
   testing::KinematicPlant plant(m);
@@ -116,6 +117,18 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
   EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.05, 1e-3);
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.05, 1e-3);
   EXPECT_TRUE(r.joints_in_limits);
+}
+
+TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {
+  // Table 2 alone: the first primitive moves the box 0.045 m (< D, no step); after the second it
+  // has moved 0.0906 m (> D = 0.05 m), so the robot steps that far before releasing.
+  const RunStats r = RunPaperScene(0.38, 10.0, /*explicit_step=*/false);
+  ASSERT_EQ(r.final_phase, Phase::kDone);
+  EXPECT_EQ(r.steps_done, 1);
+  EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.0905856, 1e-3);
+  EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.0905856, 1e-3);
+  EXPECT_LT(r.max_hand_error_step, 0.005);
+  EXPECT_GT(r.min_com_margin_step, 0.01);
 }
 
 TEST(PivotController, NonFiniteInputFaultsAndHoldsTheLastCommand) {
