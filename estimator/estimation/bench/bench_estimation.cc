@@ -4,7 +4,10 @@
 // Table 2 sequence, looped with a time shift, so the window always holds a mix of resting and
 // pivoting samples. Counters: p50/p99/max of the update time, the solve and covariance parts,
 // and the window size in samples.
+#include <malloc.h>
+
 #include <algorithm>
+#include <string>
 #include <chrono>
 #include <vector>
 
@@ -33,6 +36,7 @@ void BM_Update(benchmark::State& state) {
   EstimatorOptions opt;
   opt.decimation = static_cast<int>(state.range(0));
   opt.compute_covariance = state.range(1) != 0;
+  if (state.range(1) > 0) opt.covariance_every_n_updates = static_cast<int>(state.range(1));
   Estimator est(cfg.model, opt);
   size_t k = 0;
   auto next = [&]() {
@@ -46,7 +50,7 @@ void BM_Update(benchmark::State& state) {
     est.AddSample(next());
     if (i % 20 == 19) est.Update();
   }
-  std::vector<double> total, solve, cov;
+  std::vector<double> total, solve, cov, cov_only;
   int window = 0;
   double last_iters = 0;
   for (auto _ : state) {
@@ -58,6 +62,7 @@ void BM_Update(benchmark::State& state) {
     total.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     solve.push_back(1e3 * s.solve_time_s);
     cov.push_back(1e3 * s.covariance_time_s);
+    if (s.covariance_fresh) cov_only.push_back(1e3 * s.covariance_time_s);
     window = s.window_samples;
     last_iters += s.iterations;
   }
@@ -65,15 +70,31 @@ void BM_Update(benchmark::State& state) {
   state.counters["p99_ms"] = Percentile(total, 0.99);
   state.counters["max_ms"] = Percentile(total, 1.0);
   state.counters["solve_p50_ms"] = Percentile(solve, 0.5);
-  state.counters["cov_p50_ms"] = Percentile(cov, 0.5);
+  state.counters["cov_p50_ms"] = Percentile(cov_only, 0.5);
   state.counters["window"] = window;
   state.counters["iters_mean"] = last_iters / static_cast<double>(total.size());
 }
-// Args: decimation, covariance on/off. decimation 4: 100-sample window (the default);
-// decimation 1: 400 samples (2 s at 5 ms, the figure).
-BENCHMARK(BM_Update)->Args({4, 1})->Args({4, 0})->Args({2, 1})->Args({1, 1})
+// Args: decimation, covariance every N updates (0 = off). decimation 4: 100-sample window (the
+// default, with N = 5); decimation 1: 400 samples (2 s at 5 ms, the figure).
+BENCHMARK(BM_Update)->Args({4, 5})->Args({4, 1})->Args({4, 0})->Args({2, 5})->Args({1, 5})
     ->Unit(benchmark::kMillisecond)->Iterations(300);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// --malloc_keep: keep freed memory in the process (no mmap/trim per Solve), as the
+// pivot_estimator process may configure glibc; shows how much of the cost is page faults.
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--malloc_keep") {
+      mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+      mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
+      --argc;
+      break;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
