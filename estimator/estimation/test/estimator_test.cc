@@ -288,6 +288,39 @@ TEST(EstimationEstimator, WindowSlidesAndMarginalisationKeepsInformation) {
   EXPECT_LE(a.window_end_t - a.window_start_t, o.window_duration_s + 1e-9);
 }
 
+// Three Table 2 cycles back to back (36 s, ~1800 samples folded into the marginal prior): the
+// estimate stays accurate and the std keeps shrinking instead of the prior turning inconsistent.
+TEST(EstimationEstimator, LongRunStaysAccurate) {
+  synthetic::Config cfg;
+  cfg.seed = 7;
+  const std::vector<Sample> one = synthetic::Generate(cfg);
+  std::vector<Sample> samples;
+  const double period = one.back().t + cfg.dt;
+  for (int loop = 0; loop < 3; ++loop) {
+    cfg.seed = 7 + loop;
+    for (Sample s : synthetic::Generate(cfg)) {
+      s.t += loop * period;
+      samples.push_back(s);
+    }
+  }
+  Estimator est(cfg.model, TestOptions());
+  EstimateSummary first_cycle;
+  int n = 0;
+  for (const Sample& s : samples) {
+    ASSERT_TRUE(est.AddSample(s));
+    if (++n % 20 == 0) {
+      const EstimateSummary u = est.Update();
+      if (n == static_cast<int>(one.size())) first_cycle = u;
+    }
+  }
+  const EstimateSummary s = est.Update();
+  Print("long-run", s, cfg.truth);
+  ExpectAccurate(s, cfg.truth, 0.03, 0.003);
+  EXPECT_TRUE(s.excited.mass);
+  EXPECT_LT(s.std.mass, first_cycle.std.mass);
+  EXPECT_LT(std::abs(s.estimate.mass - cfg.truth.mass), 4.0 * s.std.mass);
+}
+
 // Same stream, same estimates (replay determinism).
 TEST(EstimationEstimator, Deterministic) {
   synthetic::Config cfg;
