@@ -431,10 +431,10 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
                  new PivotPointResidual(left, v_B, ps)),
              {grasp_[kLeft], e->nu});
     AddBlock(ws.get(),
-             new ceres::AutoDiffCostFunction<PivotMomentResidual, 2, 1, 3, 6, 6, 2>(
+             new ceres::AutoDiffCostFunction<PivotMomentResidual, 2, 1, 3, 6, 2>(
                  new PivotMomentResidual(right, left, model_.gravity, options_.use_hand_torques,
                                          options_.moment_std_nm)),
-             {mass_, com_, grasp_[kRight], grasp_[kLeft], e->nu});
+             {mass_, com_, grasp_[kRight], e->nu});
   } else {
     open_episode_ = -1;
     if (s.phase == Phase::kResting) {
@@ -448,10 +448,10 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
                {grasp_[kLeft]});
     } else if (s.phase == Phase::kFree) {
       AddBlock(ws.get(),
-               new ceres::AutoDiffCostFunction<FreeBalanceResidual, 6, 1, 3, 6, 6>(
+               new ceres::AutoDiffCostFunction<FreeBalanceResidual, 6, 1, 3, 6>(
                    new FreeBalanceResidual(right, left, model_.gravity, options_.use_hand_torques,
                                            options_.force_std_n, options_.moment_std_nm)),
-               {mass_, com_, grasp_[kRight], grasp_[kLeft]});
+               {mass_, com_, grasp_[kRight]});
     }
   }
   // The hands' relative pose carries the same information in every sample: a subset suffices.

@@ -87,7 +87,7 @@ TEST_F(ResidualsTest, ZeroAtTruthOnExactData) {
   Nu(p, nu);
   double res[9];
   PivotMomentResidual moment(r, l, 9.81, true, 1.0);
-  ASSERT_TRUE(moment(mass_, com_, grasp_[0], grasp_[1], nu, res));
+  ASSERT_TRUE(moment(mass_, com_, grasp_[0], nu, res));
   EXPECT_NEAR(res[0], 0.0, 1e-9);
   EXPECT_NEAR(res[1], 0.0, 1e-9);
   for (int h = 0; h < 2; ++h) {
@@ -108,7 +108,7 @@ TEST_F(ResidualsTest, ZeroAtTruthOnExactData) {
   }
   // A wrong mass breaks the moment balance by about the weight change times the lever arm.
   double heavier[1] = {mass_[0] + 1.0};
-  ASSERT_TRUE(moment(heavier, com_, grasp_[0], grasp_[1], nu, res));
+  ASSERT_TRUE(moment(heavier, com_, grasp_[0], nu, res));
   EXPECT_GT(std::hypot(res[0], res[1]), 1.0);
 }
 
@@ -121,7 +121,7 @@ TEST_F(ResidualsTest, FreeBalanceZeroAtTruth) {
   FreeBalanceResidual free(Hand(c.model, kRight, s.hand[kRight]), Hand(c.model, kLeft, s.hand[kLeft]),
                            9.81, true, 1.0, 1.0);
   double res[6];
-  ASSERT_TRUE(free(mass_, com_, grasp_[0], grasp_[1], res));
+  ASSERT_TRUE(free(mass_, com_, grasp_[0], res));
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(res[k], 0.0, 1e-8);
 }
 
@@ -147,9 +147,9 @@ TEST_F(ResidualsTest, GradientChecks) {
   Nu(p, nu);
   nu[0] += 0.003;
 
-  ExpectGradientOk(ceres::AutoDiffCostFunction<PivotMomentResidual, 2, 1, 3, 6, 6, 2>(
+  ExpectGradientOk(ceres::AutoDiffCostFunction<PivotMomentResidual, 2, 1, 3, 6, 2>(
                        new PivotMomentResidual(r, l, 9.81, true, 1.0)),
-                   {mass, com, g[0], g[1], nu});
+                   {mass, com, g[0], nu});
   ExpectGradientOk(ceres::AutoDiffCostFunction<PivotPointResidual, 3, 6, 2>(
                        new PivotPointResidual(r, vertices_[0], 0.002)),
                    {g[0], nu});
@@ -159,9 +159,9 @@ TEST_F(ResidualsTest, GradientChecks) {
   ExpectGradientOk(ceres::AutoDiffCostFunction<RestingFloorResidual, 4, 6>(
                        new RestingFloorResidual(Hand(c.model, kLeft, s.hand[kLeft]), vertices_, 0.002)),
                    {g[1]});
-  ExpectGradientOk(ceres::AutoDiffCostFunction<FreeBalanceResidual, 6, 1, 3, 6, 6>(
+  ExpectGradientOk(ceres::AutoDiffCostFunction<FreeBalanceResidual, 6, 1, 3, 6>(
                        new FreeBalanceResidual(r, l, 9.81, true, 2.0, 1.0)),
-                   {mass, com, g[0], g[1]});
+                   {mass, com, g[0]});
   // At exactly zero rotation (the nominal start) the small-angle branch must be right too.
   double g0[6] = {0.0, -0.175, 0.62, 0.0, 0.0, 0.0};
   ExpectGradientOk(ceres::AutoDiffCostFunction<PivotPointResidual, 3, 6, 2>(

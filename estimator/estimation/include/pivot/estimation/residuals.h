@@ -128,12 +128,13 @@ struct PivotPointResidual {
 //   sum_i [(p_i - nu) x f_i + tau_i] + (p_g - nu) x (M g) = 0.
 // The vertical component carries no gravity term (and a real contact patch can resist a little
 // twist), so only the two horizontal components are residuals. M p_g (world) is the first mass
-// moment seen through both hands, averaged. 2 residuals; parameters mass[1], moment[3],
-// grasp_r[6], grasp_l[6], nu[2].
+// moment seen through the right hand (GraspConsistencyResidual ties the left hand to the same
+// box; using one hand keeps the Jet small: this residual is most of the solve time). 2 residuals;
+// parameters mass[1], moment[3], grasp_r[6], nu[2].
 struct PivotMomentResidual {
   PivotMomentResidual(const HandData& right, const HandData& left, double gravity,
                       bool use_torques, double moment_std)
-      : right_(right), left_(left), gravity_(gravity), inv_std_(1.0 / moment_std) {
+      : right_(right), gravity_(gravity), inv_std_(1.0 / moment_std) {
     // The hand-force part does not depend on the unknowns except through nu:
     //   sum_i (p_i - nu) x f_i = sum_i p_i x f_i - nu x F.
     hand_moment_ = right.p_WH.cross(right.force) + left.p_WH.cross(left.force);
@@ -141,10 +142,9 @@ struct PivotMomentResidual {
     total_force_ = right.force + left.force;
   }
   template <typename T>
-  bool operator()(const T* mass, const T* moment, const T* grasp_r, const T* grasp_l,
-                  const T* nu, T* residual) const {
-    const internal::Vec3<T> Mp = T(0.5) * (internal::MassMomentWorld(right_, grasp_r, mass[0], moment) +
-                                           internal::MassMomentWorld(left_, grasp_l, mass[0], moment));
+  bool operator()(const T* mass, const T* moment, const T* grasp_r, const T* nu,
+                  T* residual) const {
+    const internal::Vec3<T> Mp = internal::MassMomentWorld(right_, grasp_r, mass[0], moment);
     const internal::Vec3<T> n(nu[0], nu[1], T(0.0));
     // (M p_g - M nu) x (0, 0, -g) = -g ((M p_g - M nu)_y, -(M p_g - M nu)_x, 0)
     const internal::Vec3<T> d = Mp - n * mass[0];
@@ -153,29 +153,27 @@ struct PivotMomentResidual {
     residual[1] = (hm.y() + gravity_ * d.x()) * inv_std_;
     return true;
   }
-  HandData right_, left_;
+  HandData right_;
   double gravity_;
   double inv_std_;
   Eigen::Vector3d hand_moment_, total_force_;
 };
 
 // Free (lifted) box, eqs. (3)-(4) with f_0 = 0: sum f_i + M g = 0 and the moment about the world
-// origin sum_i [p_i x f_i + tau_i] + (M p_g) x g = 0 (linear in M and h). 6 residuals;
-// parameters mass[1], moment[3], grasp_r[6], grasp_l[6].
+// origin sum_i [p_i x f_i + tau_i] + (M p_g) x g = 0 (linear in M and h), M p_g through the
+// right hand. 6 residuals; parameters mass[1], moment[3], grasp_r[6].
 struct FreeBalanceResidual {
   FreeBalanceResidual(const HandData& right, const HandData& left, double gravity,
                       bool use_torques, double force_std, double moment_std)
-      : right_(right), left_(left), gravity_(gravity), inv_force_std_(1.0 / force_std),
+      : right_(right), gravity_(gravity), inv_force_std_(1.0 / force_std),
         inv_moment_std_(1.0 / moment_std) {
     hand_moment_ = right.p_WH.cross(right.force) + left.p_WH.cross(left.force);
     if (use_torques) hand_moment_ += right.torque + left.torque;
     total_force_ = right.force + left.force;
   }
   template <typename T>
-  bool operator()(const T* mass, const T* moment, const T* grasp_r, const T* grasp_l,
-                  T* residual) const {
-    const internal::Vec3<T> Mp = T(0.5) * (internal::MassMomentWorld(right_, grasp_r, mass[0], moment) +
-                                           internal::MassMomentWorld(left_, grasp_l, mass[0], moment));
+  bool operator()(const T* mass, const T* moment, const T* grasp_r, T* residual) const {
+    const internal::Vec3<T> Mp = internal::MassMomentWorld(right_, grasp_r, mass[0], moment);
     const internal::Vec3<T> F = total_force_.cast<T>();
     residual[0] = F.x() * inv_force_std_;
     residual[1] = F.y() * inv_force_std_;
@@ -185,7 +183,7 @@ struct FreeBalanceResidual {
     residual[5] = T(hand_moment_.z()) * inv_moment_std_;
     return true;
   }
-  HandData right_, left_;
+  HandData right_;
   double gravity_;
   double inv_force_std_, inv_moment_std_;
   Eigen::Vector3d hand_moment_, total_force_;
