@@ -32,10 +32,13 @@ void BM_PivotControllerUpdate(benchmark::State& state) {
   ControllerOutputs out;
   auto box_pose = pivot_geometry::BoxPose3::FromFloor(initial);
   c.Start();
+  int scenes = 0, faults = 0;
   std::vector<double> samples;
   samples.reserve(1 << 20);
   for (auto _ : state) {
     if (out.phase == Phase::kDone || out.phase == Phase::kFault) {  // next scene
+      ++scenes;
+      if (out.phase == Phase::kFault) ++faults;
       c.Reset();
       plant.set_q(q0);
       box_pose = pivot_geometry::BoxPose3::FromFloor(initial);
@@ -59,6 +62,8 @@ void BM_PivotControllerUpdate(benchmark::State& state) {
     state.counters["p50_us"] = pct(0.50);
     state.counters["p99_us"] = pct(0.99);
     state.counters["max_us"] = samples.back();
+    state.counters["scenes_done"] = scenes;
+    state.counters["faults"] = faults;
   }
 }
 // ~4 scenes (3700 ticks each) per run.

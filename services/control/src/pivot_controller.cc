@@ -69,6 +69,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.grasp_settle_time must be >= 0; ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
     err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
+  if (!(std::isfinite(max_input_gap) && max_input_gap >= 0.0))
+    err << "ControllerOptions.max_input_gap must be >= 0; ";
   if (!(std::isfinite(min_manipulation_force) && min_manipulation_force >= 0.0))
     err << "ControllerOptions.min_manipulation_force must be >= 0; ";
   if (why != nullptr) *why = err.str();
@@ -221,13 +223,17 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     targets_.com_reference = ik_.com().head<2>();
     balance_.Reset();
     last_command_ = q_meas_.tail<kNumJoints>();
+    last_t_ = in.t - dt;
     initialised_ = true;
   }
   if (phase_ == Phase::kFault) {
     out->q_command = last_command_;
   } else if (!finite) {
     Fault("non-finite input (joints, base pose or wrench)", out);
+  } else if (o.max_input_gap > 0.0 && (in.t <= last_t_ || in.t - last_t_ > o.max_input_gap)) {
+    Fault("state stream: time stamp did not advance or jumped by more than max_input_gap", out);
   }
+  if (finite) last_t_ = in.t;
 
   // --- Forces: world force on the robot at each pad; normal force = -F . pad normal.
   const Eigen::Vector3d F_r = meas_.frame_pose[f_rwrist_].linear() * in.wrench_right.head<3>();

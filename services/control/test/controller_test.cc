@@ -164,6 +164,30 @@ TEST(PivotController, NonFiniteInputFaultsAndHoldsTheLastCommand) {
   EXPECT_EQ(out.phase, Phase::kIdle);
 }
 
+TEST(PivotController, StaleOrJumpingStateFaults) {
+  const auto& m = testing::TheModel();
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  const auto bp = pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0});
+  for (double jump : {0.0, 0.2}) {
+    PivotController c(m, ControllerOptions());
+    std::string why;
+    ASSERT_TRUE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
+    testing::KinematicPlant plant(m);
+    ControllerOutputs out;
+    c.Start();
+    for (int i = 0; i < 10; ++i) {
+      c.Update(plant.Sense(c, box, bp, 0.62), &out);
+      plant.Apply(c, out);
+    }
+    ASSERT_EQ(out.phase, Phase::kApproach);
+    ControllerInputs in = plant.Sense(c, box, bp, 0.62);
+    in.t = jump == 0.0 ? in.t - 0.005 : in.t + jump;  // repeated stamp / 200 ms gap
+    c.Update(in, &out);
+    EXPECT_EQ(out.phase, Phase::kFault) << jump;
+    EXPECT_NE(std::string(out.message).find("state stream"), std::string::npos);
+  }
+}
+
 TEST(PivotController, RefusesBadPlansAndOptions) {
   const auto& m = testing::TheModel();
   PivotController c(m, ControllerOptions());

@@ -63,6 +63,9 @@ struct ControllerOptions {
   // was at the last step (projected on the robot heading), step by that distance (clamped to the
   // stepper's max) unless the next sequence item is an explicit step. Default D = 0.05 m.
   bool auto_step = true;
+  // Deadman on the state stream: an input whose t does not advance, or advances by more than
+  // this, faults (stale or lost robot state). Default 0.05 s (10 cycles). 0 disables.
+  double max_input_gap = 0.05;
   double step_trigger_distance = 0.05;
   bool IsValid(std::string* why) const;
 };
@@ -169,6 +172,7 @@ class PivotController {
   bool start_requested_ = false;
   const char* message_ = "";
   double t_phase_ = 0.0;
+  double last_t_ = 0.0;
   double seq_t_ = 0.0;
   int step_segment_ = -1;   // segment whose step is running / done
   int auto_step_after_ = -1;  // segment after which an automatic step ran
