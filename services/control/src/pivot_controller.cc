@@ -93,6 +93,7 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
       balance_(options.balance),
       stepper_(options.stepper),
       meas_(model),
+      odom_(model),
       q_meas_(ConfigVector::Zero()),
       f_rwrist_(model.FrameIndex("r_wrist_ft")),
       f_lwrist_(model.FrameIndex("l_wrist_ft")) {
@@ -104,6 +105,42 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
   approach_r0_ = approach_l0_ = release_r0_ = release_l0_ = Eigen::Isometry3d::Identity();
   // Preallocated support polygon state.
   support_.Clear();
+  robot_model::ForwardKinematics(model, robot_model::StandingConfiguration(model, robot_model::Model::HalfSitting()), &odom_);
+  default_right_foot_ = odom_.frame_pose[model.FrameIndex("r_sole")];
+  default_left_foot_ = odom_.frame_pose[model.FrameIndex("l_sole")];
+}
+
+Eigen::Isometry3d PivotController::EstimateBasePose(const robot_model::JointVector& q_joints,
+                                                    const Eigen::Quaterniond& imu_orientation) {
+  ConfigVector q = ConfigVector::Zero();
+  const Eigen::Quaterniond r = imu_orientation.normalized();
+  q[3] = r.w();
+  q[4] = r.x();
+  q[5] = r.y();
+  q[6] = r.z();
+  q.tail<kNumJoints>() = q_joints;
+  robot_model::ForwardKinematics(model_, q, &odom_);  // base at the origin
+  const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : default_right_foot_;
+  const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : default_left_foot_;
+  bool use_r = true, use_l = true;
+  if (phase_ == Phase::kStep) {
+    use_r = stepper_.targets().right_support;
+    use_l = stepper_.targets().left_support;
+  }
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  int n = 0;
+  if (use_r) {
+    offset += fr.translation() - odom_.frame_pose[ik_.right_foot_frame()].translation();
+    ++n;
+  }
+  if (use_l) {
+    offset += fl.translation() - odom_.frame_pose[ik_.left_foot_frame()].translation();
+    ++n;
+  }
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.linear() = r.toRotationMatrix();
+  base.translation() = n > 0 ? Eigen::Vector3d(offset / n) : Eigen::Vector3d::Zero();
+  return base;
 }
 
 bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,

@@ -109,7 +109,9 @@ TEST(ControlAlloc, ControllerUpdateDoesNotAllocateThroughAWholeSequence) {
   for (int i = 0; i < 6000 && out.phase != Phase::kDone && out.phase != Phase::kFault; ++i) {
     const ControllerInputs in = plant.Sense(c, box, box_pose, 0.62);
     const long before = g_allocations.load();
+    const Eigen::Isometry3d base = c.EstimateBasePose(in.q_measured, Eigen::Quaterniond(in.base_pose.linear()));
     c.Update(in, &out);
+    if (!base.matrix().allFinite()) ++in_update;
     in_update += g_allocations.load() - before;
     plant.Apply(c, out);
     box_pose = out.box_planned;

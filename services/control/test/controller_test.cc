@@ -26,6 +26,7 @@ struct RunStats {
   double max_hand_error_step = 0.0;
   double min_com_margin_step = 1.0;
   double max_abs_waist_offset_x = 0.0;
+  double max_odometry_error = 0.0;
   int steps_done = 0;
   Phase final_phase = Phase::kIdle;
   Eigen::Vector3d rf0, lf0, rf1, lf1;
@@ -51,6 +52,10 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   pivot_geometry::BoxPose3 box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{box_x, 0, 0});
   for (int i = 0; i < max_ticks; ++i) {
     const ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    // Leg odometry from joints + orientation reproduces the base pose (feet on their footholds).
+    const Eigen::Isometry3d est =
+        c.EstimateBasePose(in.q_measured, Eigen::Quaterniond(in.base_pose.linear()));
+    r.max_odometry_error = std::max(r.max_odometry_error, (est.translation() - in.base_pose.translation()).norm());
     c.Update(in, &out);
     plant.Apply(c, out);
     box_pose = out.box_planned;
@@ -117,6 +122,7 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
   EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.05, 1e-3);
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.05, 1e-3);
   EXPECT_TRUE(r.joints_in_limits);
+  EXPECT_LT(r.max_odometry_error, 1e-4);
 }
 
 TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {

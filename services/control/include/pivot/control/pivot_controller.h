@@ -137,6 +137,14 @@ class PivotController {
   // One 5 ms cycle. Real-time (see the file comment).
   void Update(const ControllerInputs& in, ControllerOutputs* out);
 
+  // Leg odometry for the adapter: the waist pose from the joint encoders and the IMU orientation,
+  // placing the base so that the soles in support (both, or the stance sole while stepping) sit
+  // on the controller's reference footholds (before the first Update: the half-sitting footholds,
+  // mid-feet at the origin). Real-time (no allocation); uses an internal workspace, so not
+  // concurrently with Update.
+  Eigen::Isometry3d EstimateBasePose(const robot_model::JointVector& q_joints,
+                                     const Eigen::Quaterniond& imu_orientation);
+
   Phase phase() const { return phase_; }
   bool has_plan() const { return has_plan_; }
   const pivot_geometry::BoxTrajectory& trajectory() const { return trajectory_; }
@@ -156,6 +164,8 @@ class PivotController {
   WaistShiftController balance_;
   MomentumStepper stepper_;
   robot_model::Data meas_;  // FK of the measured configuration
+  robot_model::Data odom_;  // workspace of EstimateBasePose
+  Eigen::Isometry3d default_right_foot_, default_left_foot_;
   robot_model::ConfigVector q_meas_;
   int f_rwrist_, f_lwrist_;
 
