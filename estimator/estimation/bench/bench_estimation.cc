@@ -76,7 +76,7 @@ void BM_Update(benchmark::State& state) {
 }
 // Args: decimation, covariance every N updates (0 = off). decimation 4: 100-sample window (the
 // default, with N = 5); decimation 1: 400 samples (2 s at 5 ms, the figure).
-BENCHMARK(BM_Update)->Args({4, 5})->Args({4, 1})->Args({4, 0})->Args({2, 5})->Args({1, 5})
+BENCHMARK(BM_Update)->Args({4, 5})->Args({4, 1})->Args({4, 0})->Args({2, 5})->Args({1, 5})->Args({1, 0})
     ->Unit(benchmark::kMillisecond)->Iterations(300);
 
 }  // namespace

@@ -676,19 +676,21 @@ EstimateSummary Estimator::Update() {
   out.message = cs.BriefReport();
   out.estimate = current_;
 
-  // RMS of the whitened data residuals (no loss) over the window.
-  if (data_blocks_ > 0) {
-    ceres::Problem::EvaluateOptions eo;
-    eo.apply_loss_function = false;
+  // RMS of the whitened data residuals (no loss) over the window: each block's cost function on
+  // doubles (cheaper than Problem::Evaluate, which builds a program per call).
+  {
+    double s2 = 0.0;
+    long count = 0;
+    std::vector<double> r;
     for (const auto& ws : window_) {
-      for (const Block& b : ws->blocks) eo.residual_blocks.push_back(b.id);
+      for (const Block& b : ws->blocks) {
+        r.resize(b.cost->num_residuals());
+        if (!b.cost->Evaluate(b.params.data(), r.data(), nullptr)) continue;
+        for (double v : r) s2 += v * v;
+        count += static_cast<long>(r.size());
+      }
     }
-    std::vector<double> res;
-    if (problem_->Evaluate(eo, nullptr, &res, nullptr, nullptr) && !res.empty()) {
-      double s2 = 0.0;
-      for (double r : res) s2 += r * r;
-      out.residual_rms = std::sqrt(s2 / static_cast<double>(res.size()));
-    }
+    if (count > 0) out.residual_rms = std::sqrt(s2 / static_cast<double>(count));
   }
 
   const bool cov_due = !have_cov_ || updates_ % options_.covariance_every_n_updates == 0;
