@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -33,12 +34,22 @@ struct RunStats {
   bool joints_in_limits = true;
 };
 
+struct Scene {
+  BoxGeometry box{0.2, 0.35, 1.2};
+  double grasp_height = 0.62;
+  double force_noise_std = 0.0;  // N per axis, seeded; averaged over 20 samples as on the robot
+};
+
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
-                       int max_ticks = 6000) {
+                       int max_ticks = 6000, const Scene& scene = Scene()) {
   const auto& m = testing::TheModel();
   ControllerOptions o;
+  o.grasp_height = scene.grasp_height;
   PivotController c(m, o);
-  const BoxGeometry box(0.2, 0.35, 1.2);
+  const BoxGeometry& box = scene.box;
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, scene.force_noise_std > 0 ? scene.force_noise_std : 1.0);
+  ForceAverager avg_r, avg_l;
   std::vector<PivotStep> steps = pivot_geometry::PaperTable2Sequence();
   if (explicit_step) steps.push_back(PivotStep::RobotStep(0.05, 0.0));
   std::string why;
@@ -51,7 +62,18 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   c.Start();
   pivot_geometry::BoxPose3 box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{box_x, 0, 0});
   for (int i = 0; i < max_ticks; ++i) {
-    const ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    if (scene.force_noise_std > 0.0) {
+      Vector6d nr, nl;
+      for (int k = 0; k < 6; ++k) {
+        nr[k] = noise(rng);
+        nl[k] = noise(rng);
+      }
+      avg_r.Add(in.wrench_right + nr);
+      avg_l.Add(in.wrench_left + nl);
+      in.wrench_right = avg_r.Mean();
+      in.wrench_left = avg_l.Mean();
+    }
     // Leg odometry from joints + orientation reproduces the base pose (feet on their footholds).
     const Eigen::Isometry3d est =
         c.EstimateBasePose(in.q_measured, Eigen::Quaterniond(in.base_pose.linear()));
@@ -126,7 +148,7 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
 }
 
 TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {
-  // Table 2 alone: the first primitive moves the box 0.045 m (< D, no step); after the second it
+  // Table 2 alone: the first primitive moves the box 0.042 m (< D, no step); after the second it
   // has moved 0.0906 m (> D = 0.05 m), so the robot steps that far before releasing.
   const RunStats r = RunPaperScene(0.38, 10.0, /*explicit_step=*/false);
   ASSERT_EQ(r.final_phase, Phase::kDone);
@@ -135,6 +157,32 @@ TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.0905856, 1e-3);
   EXPECT_LT(r.max_hand_error_step, 0.005);
   EXPECT_GT(r.min_com_margin_step, 0.01);
+}
+
+TEST(PivotController, OtherBoxAndGraspHeightWithNoisyAveragedForces) {
+  // A wider, lower box (0.25 x 0.42 x 1.0 m), grasped at 0.55 m, with 1 N force noise per axis
+  // through the 20-sample average: the same bounds as the paper scene.
+  Scene scene;
+  scene.box = BoxGeometry(0.25, 0.42, 1.0);
+  scene.grasp_height = 0.55;
+  scene.force_noise_std = 1.0;
+  const RunStats r = RunPaperScene(0.40, 10.0, true, 6000, scene);
+  std::printf("other box: grasp %.2f s, force min %.1f mean %.1f max %.1f N, p_s %.2f mm, hands "
+              "%.2f / %.2f mm\n", r.grasp_done_t, r.min_manip_force, r.mean_manip_force,
+              r.max_manip_force, 1e3 * r.max_ps_error, 1e3 * r.max_hand_error_manip,
+              1e3 * r.max_hand_error_step);
+  ASSERT_EQ(r.final_phase, Phase::kDone);
+  EXPECT_LT(r.grasp_done_t, 2.5);
+  EXPECT_GT(r.min_manip_force, 10.0);
+  EXPECT_NEAR(r.mean_manip_force, 25.0, 3.0);
+  EXPECT_LT(r.max_ps_error, 0.01);
+  EXPECT_LT(r.max_hand_error_manip, 0.005);
+  EXPECT_LT(r.max_hand_error_step, 0.005);
+  EXPECT_GT(r.min_com_margin_step, 0.01);
+  // The wider box moves 0.0501 m forward in the first primitive (just over D): an automatic
+  // step, then the plan's own step.
+  EXPECT_EQ(r.steps_done, 2);
+  EXPECT_TRUE(r.joints_in_limits);
 }
 
 TEST(PivotController, NonFiniteInputFaultsAndHoldsTheLastCommand) {
