@@ -165,6 +165,55 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
   }
   pivot_geometry::SequencePrediction pred = PredictSequence(box, initial, steps);
   if (!pred.ok) return fail("LoadPlan: " + pred.error);
+  {
+    // Reach: walk the plan with the robot's mid-feet frame (plan steps and the D rule).
+    const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : default_right_foot_;
+    const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : default_left_foot_;
+    Eigen::Vector2d mid = 0.5 * (fr.translation() + fl.translation()).head<2>();
+    double heading = initialised_ ? targets_.heading : 0.0;
+    Eigen::Vector2d box_at_step = pred.trajectory.PoseAt(0.0).translation.head<2>();
+    const Eigen::Vector3d gr = box.GraspPoint(true, options_.grasp_height);
+    const Eigen::Vector3d gl = box.GraspPoint(false, options_.grasp_height);
+    const auto& segs = pred.trajectory.segments();
+    for (size_t i = 0; i < segs.size(); ++i) {
+      const pivot_geometry::Segment& sg = segs[i];
+      if (sg.step.type == StepType::kStep) {
+        const Eigen::Rotation2Dd rot(heading);
+        mid += rot * Eigen::Vector2d(sg.step.distance_m, sg.step.lateral_m);
+        heading += sg.step.turn_rad;
+        box_at_step = sg.end_pose.translation.head<2>();
+        continue;
+      }
+      const int n = std::max(2, static_cast<int>(std::ceil((sg.t_end - sg.t_start) / 0.05)));
+      const Eigen::Rotation2Dd inv(-heading);
+      for (int k = 0; k <= n; ++k) {
+        const BoxPose3 b = pivot_geometry::BoxPoseAt(sg, (sg.t_end - sg.t_start) * k / n);
+        for (const Eigen::Vector3d* g : {&gr, &gl}) {
+          const Eigen::Vector3d p = b * *g;
+          const Eigen::Vector2d local = inv * (p.head<2>() - mid);
+          if (local.x() < options_.reach_forward_min || local.x() > options_.reach_forward_max ||
+              std::abs(local.y()) > options_.reach_lateral_max || p.z() < options_.reach_height_min ||
+              p.z() > options_.reach_height_max) {
+            std::ostringstream msg;
+            msg << "LoadPlan: step " << sg.index << " (" << pivot_geometry::StepTypeName(sg.step.type)
+                << ") takes a hand to (" << local.x() << ", " << local.y() << ", " << p.z()
+                << ") m in the robot's mid-feet frame, beyond the arms' reach (ControllerOptions."
+                   "reach_*)";
+            return fail(msg.str());
+          }
+        }
+      }
+      const bool next_is_step = i + 1 < segs.size() && segs[i + 1].step.type == StepType::kStep;
+      if (options_.auto_step && !sg.end.inclined && !next_is_step) {
+        const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading));
+        const double d = (sg.end_pose.translation.head<2>() - box_at_step).dot(fwd);
+        if (d > options_.step_trigger_distance) {
+          mid += std::min(d, options_.stepper.max_step_length) * fwd;
+          box_at_step = sg.end_pose.translation.head<2>();
+        }
+      }
+    }
+  }
   box_ = box;
   trajectory_ = std::move(pred.trajectory);
   grasp_r_box_ = box.GraspPoint(true, options_.grasp_height);

@@ -256,6 +256,18 @@ TEST(PivotController, RefusesBadPlansAndOptions) {
   steps.push_back(PivotStep::RobotStep(0.5, 0.0));  // beyond max_step_length
   EXPECT_FALSE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, steps, &why));
   EXPECT_NE(why.find("step 6"), std::string::npos) << why;
+  // Angles beyond the arms' reach: a 60 deg rotation swings the far hand out of reach.
+  steps = {PivotStep::Incline(pivot_geometry::Vertex::kNearRight, pivot_geometry::PaperInclineAxis(pivot_geometry::Vertex::kNearRight), 5.0 * M_PI / 180, 1.0),
+           PivotStep::Rotate(pivot_geometry::Vertex::kNearRight, -60.0 * M_PI / 180, 3.0),
+           PivotStep::Incline(pivot_geometry::Vertex::kNearRight, pivot_geometry::PaperInclineAxis(pivot_geometry::Vertex::kNearRight), -5.0 * M_PI / 180, 1.0)};
+  EXPECT_FALSE(c.LoadPlan(box, FloorPose{0.38, 0, 0}, steps, &why));
+  EXPECT_NE(why.find("reach"), std::string::npos) << why;
+  // A box too far away from the start.
+  EXPECT_FALSE(c.LoadPlan(box, FloorPose{0.9, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
+  EXPECT_NE(why.find("reach"), std::string::npos) << why;
+  // Unknown vertex spelling (the scenario/plan parser's job, with the geometry's parser).
+  pivot_geometry::Vertex v;
+  EXPECT_FALSE(pivot_geometry::ParseVertex("near_middle", &v));
   const BoxGeometry low(0.2, 0.35, 0.5);  // grasp height 0.62 above the top
   EXPECT_FALSE(c.LoadPlan(low, FloorPose{0.38, 0, 0}, pivot_geometry::PaperTable2Sequence(), &why));
   // Start without a plan: stays idle.

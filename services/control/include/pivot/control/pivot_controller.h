@@ -66,6 +66,16 @@ struct ControllerOptions {
   // Deadman on the state stream: an input whose t does not advance, or advances by more than
   // this, faults (stale or lost robot state). Default 0.05 s (10 cycles). 0 disables.
   double max_input_gap = 0.05;
+  // Reach check of LoadPlan: every hand point of the planned box motion (sampled every 0.05 s),
+  // in the frame of the robot's mid-feet at that time (steps of the plan and the automatic D rule
+  // applied), must lie within these bounds, else the plan is refused as beyond the arms' reach.
+  // The defaults are where the whole-body IK still tracks the paper's box within 1.5 mm in the
+  // kinematic tests (box centre up to 0.50 m ahead of mid-feet).
+  double reach_forward_min = 0.20;  // [m] hand point ahead of mid-feet
+  double reach_forward_max = 0.62;
+  double reach_lateral_max = 0.40;  // |y| in the mid-feet frame [m]
+  double reach_height_min = 0.35;   // [m]
+  double reach_height_max = 1.00;
   double step_trigger_distance = 0.05;
   bool IsValid(std::string* why) const;
 };
