@@ -1,6 +1,10 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   pivot mesh default Fast DDS profiles: one machine, shared memory + UDP loopback/LAN.
+  Data sharing (zero-copy delivery) is off everywhere: with Fast DDS 2.9 a reader that
+  joined a running data-sharing writer sometimes stopped receiving after one history's worth
+  of samples (seen here in record/replay tests), and the shared-memory transport is fast
+  enough for 1 KB messages at 200 Hz.
   Every service loads this file unless given another with profile (flag or PIVOT_PROFILE).
   Entities are created from the named profiles below; see docs/ARCHITECTURE.md for which
   topic uses which profile.
@@ -27,6 +31,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -37,6 +42,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -49,6 +55,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -64,6 +71,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -80,6 +88,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -89,6 +98,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -100,6 +110,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -109,6 +120,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -122,6 +134,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>2000</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

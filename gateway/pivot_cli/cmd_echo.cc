@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/topic_watcher.h"
-#include "raw_types.h"
+#include "pivot/bag/raw_types.h"
 
 namespace pivot::cli {
 
@@ -44,7 +44,7 @@ void AddEchoCommand(CLI::App& app, CliContext& context) {
         }
         type_name = info->type_name;
       }
-      const auto* type = ProjectTypes().Find(type_name);
+      const auto* type = pivot::bag::ProjectTypes().Find(type_name);
       if (type == nullptr) {
         spdlog::error("topic '{}' has type '{}', which is not a project IDL type", flags->topic,
                       type_name);
@@ -53,7 +53,7 @@ void AddEchoCommand(CLI::App& app, CliContext& context) {
       std::mutex mutex;
       std::atomic<int> printed{0};
       node->CreateRawReader(
-          flags->topic, RawTypeFor(*type), pivot::mesh::profile::kRecord,
+          flags->topic, pivot::bag::RawTypeFor(*type), pivot::mesh::profile::kRecord,
           [&](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta&) {
             std::string line;
             try {

@@ -29,5 +29,8 @@ void AddStatusCommand(CLI::App& app, CliContext& context);
 void AddTopicsCommand(CLI::App& app, CliContext& context);
 void AddLaunchCommand(CLI::App& app, CliContext& context);
 void AddEchoCommand(CLI::App& app, CliContext& context);
+void AddRecordCommand(CLI::App& app, CliContext& context);
+void AddReplayCommand(CLI::App& app, CliContext& context);
+void AddBagCommand(CLI::App& app, CliContext& context);
 
 }  // namespace pivot::cli

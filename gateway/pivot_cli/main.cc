@@ -7,10 +7,7 @@
 
 namespace pivot::cli {
 
-pivot::mesh::StopToken& CliContext::stop() const {
-  static pivot::mesh::StopToken token;
-  return token;
-}
+pivot::mesh::StopToken& CliContext::stop() const { return pivot::mesh::ProcessStopToken(); }
 
 std::unique_ptr<pivot::mesh::Node> CliContext::MakeNode(
     const std::string& name,
@@ -28,7 +25,7 @@ std::unique_ptr<pivot::mesh::Node> CliContext::MakeNode(
 int main(int argc, char** argv) {
   pivot::cli::CliContext context;
   // Before any thread exists, so every DDS thread inherits the blocked signals.
-  pivot::mesh::InstallStopSignals(&context.stop());
+  pivot::mesh::InstallStopSignals();
 
   CLI::App app{"pivot mesh tool: inspect, launch and record the mesh"};
   app.require_subcommand(1);
@@ -38,6 +35,9 @@ int main(int argc, char** argv) {
   pivot::cli::AddTopicsCommand(app, context);
   pivot::cli::AddLaunchCommand(app, context);
   pivot::cli::AddEchoCommand(app, context);
+  pivot::cli::AddRecordCommand(app, context);
+  pivot::cli::AddReplayCommand(app, context);
+  pivot::cli::AddBagCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

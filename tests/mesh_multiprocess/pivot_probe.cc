@@ -3,6 +3,8 @@
 // its heartbeat). Both go through the same lifecycle, heartbeat and signals as every service.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
 
@@ -45,6 +47,7 @@ class Probe : public Service {
       }
       context.loop.EndCycle();
     }
+    if (writer_ != nullptr) std::printf("sent %lu\n", static_cast<unsigned long>(sent.load()));
     return 0;
   }
 

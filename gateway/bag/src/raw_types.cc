@@ -1,13 +1,8 @@
-#include "raw_types.h"
+#include "pivot/bag/raw_types.h"
 
 #include <cstring>
 
-namespace pivot::cli {
-
-const pivot::idl_codec::TypeRegistry& ProjectTypes() {
-  static const auto registry = pivot::idl_codec::TypeRegistry::FromProjectIdl();
-  return registry;
-}
+namespace pivot::bag {
 
 pivot::mesh::RawTypeInfo RawTypeFor(const pivot::idl_codec::Type& type) {
   pivot::mesh::RawTypeInfo info;
@@ -30,4 +25,4 @@ pivot::mesh::RawTypeInfo RawTypeFor(const pivot::idl_codec::Type& type) {
   return info;
 }
 
-}  // namespace pivot::cli
+}  // namespace pivot::bag

@@ -95,8 +95,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain (default 90)");
   app.add_flag("--pong", pong, "run as the echoing peer (started automatically)");
   CLI11_PARSE(app, argc, argv);
-  static StopToken stop;
-  InstallStopSignals(&stop);
+  InstallStopSignals();
+  StopToken& stop = ProcessStopToken();
   if (pong) return RunPong(domain, stop);
 
   const pid_t child = fork();

@@ -273,6 +273,10 @@ void ReaderBase::on_subscription_matched(dds::DataReader*,
   if (events_.on_matched) events_.on_matched(s.current_count);
 }
 
+void ReaderBase::on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) {
+  if (events_.on_sample_lost) events_.on_sample_lost(s.total_count_change);
+}
+
 SampleMeta ReaderBase::MetaOf(const dds::SampleInfo& info, std::string* guid) {
   SampleMeta meta;
   meta.source_timestamp_ns = TimeNs(info.source_timestamp);
@@ -294,6 +298,12 @@ void RawReader::on_data_available(dds::DataReader* reader) {
 }  // namespace pivot::mesh
 
 namespace pivot::mesh {
+
+bool WaitForAcknowledgments(dds::DataWriter* writer, std::chrono::milliseconds timeout) {
+  eprosima::fastrtps::Duration_t t(static_cast<int32_t>(timeout.count() / 1000),
+                                   static_cast<uint32_t>((timeout.count() % 1000) * 1000000));
+  return writer->wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
+}
 
 bool RawWriter::WaitForReaders(int n, std::chrono::milliseconds timeout) const {
   const auto deadline = std::chrono::steady_clock::now() + timeout;

@@ -26,7 +26,9 @@ void AddCommonOptions(CLI::App& app, CommonOptions* options) {
 }
 
 void SetupLogging(const std::string& name, const std::string& level) {
-  auto logger = spdlog::stderr_color_mt(name.empty() ? std::string("pivot") : name);
+  const std::string logger_name = name.empty() ? std::string("pivot") : name;
+  auto logger = spdlog::get(logger_name);
+  if (!logger) logger = spdlog::stderr_color_mt(logger_name);
   logger->set_pattern("[%H:%M:%S.%e] [%^%l%$] [%n] %v");
   logger->set_level(spdlog::level::from_str(level));
   spdlog::set_default_logger(logger);
@@ -67,9 +69,15 @@ std::string HostName() {
   return buffer;
 }
 
-void InstallStopSignals(StopToken* token) {
+StopToken& ProcessStopToken() {
+  static StopToken token;
+  return token;
+}
+
+void InstallStopSignals() {
   static std::once_flag once;
-  std::call_once(once, [token] {
+  std::call_once(once, [] {
+    StopToken* token = &ProcessStopToken();
     sigset_t set;
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
@@ -117,6 +125,7 @@ class HeartbeatThread {
     beat_.state(state);
     PublishLocked();
   }
+  void WaitForAcknowledgments(std::chrono::milliseconds timeout) { writer_.WaitForAcknowledgments(timeout); }
   void SetDetail(const std::string& detail) {
     std::lock_guard<std::mutex> lock(mutex_);
     beat_.detail(detail.substr(0, 255));
@@ -166,8 +175,8 @@ class HeartbeatThread {
 int RunService(Service& service, const CommonOptions& options, const std::string& default_name) {
   const std::string name = options.name.empty() ? default_name : options.name;
   SetupLogging(name, options.log_level);
-  static StopToken stop;
-  InstallStopSignals(&stop);
+  InstallStopSignals();
+  StopToken& stop = ProcessStopToken();
 
   std::unique_ptr<Node> node;
   try {
@@ -199,10 +208,13 @@ int RunService(Service& service, const CommonOptions& options, const std::string
       service.OnDeactivate(context);
       service.OnShutdown(context);
       heartbeat.SetState(msg::STATE_FINALIZED);
+      // The goodbye must reach the monitors before the participant goes away.
+      heartbeat.WaitForAcknowledgments(std::chrono::milliseconds(1000));
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
       heartbeat.SetDetail(e.what());
       heartbeat.SetState(msg::STATE_ERROR);
+      heartbeat.WaitForAcknowledgments(std::chrono::milliseconds(1000));
       exit_code = 1;
     }
   }

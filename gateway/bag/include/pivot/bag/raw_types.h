@@ -4,12 +4,11 @@
 #include "pivot/idl_codec/idl_codec.h"
 #include "pivot/mesh/node.h"
 
-namespace pivot::cli {
+namespace pivot::bag {
 
-/// The project's types, parsed once from the embedded IDL.
-const pivot::idl_codec::TypeRegistry& ProjectTypes();
+using pivot::idl_codec::ProjectTypes;
 
 /// Raw type info for a project struct: DDS name, keyed flag, maximum size and key hash.
 pivot::mesh::RawTypeInfo RawTypeFor(const pivot::idl_codec::Type& type);
 
-}  // namespace pivot::cli
+}  // namespace pivot::bag

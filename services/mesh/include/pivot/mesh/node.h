@@ -54,6 +54,12 @@ struct SampleMeta {
 /// Wall-clock now in nanoseconds since the Unix epoch (the recorder's log time).
 int64_t WallClockNs();
 
+/// Blocks until every matched reliable reader acknowledged all samples of `writer` (or
+/// timeout); call before tearing a writer down so its last samples are not lost.
+/// Not for loop threads.
+bool WaitForAcknowledgments(eprosima::fastdds::dds::DataWriter* writer,
+                            std::chrono::milliseconds timeout);
+
 class Node;
 
 /// Typed writer over a generated fastddsgen type. Owned by its Node.
@@ -67,6 +73,9 @@ class Writer {
   int MatchedReaders() const;
   /// Polls until at least `n` readers match or `timeout` passes; true if matched.
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) const {
+    return pivot::mesh::WaitForAcknowledgments(writer_, timeout);
+  }
   eprosima::fastdds::dds::DataWriter* dds() const { return writer_; }
 
  private:
@@ -80,6 +89,8 @@ struct ReaderEvents {
   std::function<void(int alive_writers)> on_liveliness_changed;
   std::function<void()> on_deadline_missed;
   std::function<void(int matched_writers)> on_matched;
+  /// Samples DDS knows were lost before reaching this reader (reliable gaps, overwrites).
+  std::function<void(int newly_lost)> on_sample_lost;
 };
 
 class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
@@ -97,6 +108,8 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
       const eprosima::fastdds::dds::RequestedDeadlineMissedStatus&) override;
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                      const eprosima::fastdds::dds::SampleLostStatus& s) override;
   static SampleMeta MetaOf(const eprosima::fastdds::dds::SampleInfo& info, std::string* guid);
 
   friend class Node;
@@ -171,6 +184,9 @@ class RawWriter {
  public:
   bool Write(const RawSample& sample) { return writer_->write(const_cast<RawSample*>(&sample)); }
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) const {
+    return pivot::mesh::WaitForAcknowledgments(writer_, timeout);
+  }
   eprosima::fastdds::dds::DataWriter* dds() const { return writer_; }
 
  private:

@@ -94,10 +94,13 @@ class Service {
 /// or what Run returned).
 int RunService(Service& service, const CommonOptions& options, const std::string& default_name);
 
+/// The process's stop token, which SIGINT/SIGTERM trigger once InstallStopSignals ran.
+StopToken& ProcessStopToken();
+
 /// Blocks SIGINT/SIGTERM in the calling thread (call first in main, before any thread
 /// exists, so every thread inherits it) and starts a thread that turns them into
-/// token->RequestStop(). Idempotent.
-void InstallStopSignals(StopToken* token);
+/// ProcessStopToken().RequestStop(). Idempotent.
+void InstallStopSignals();
 
 /// This machine's host name.
 std::string HostName();

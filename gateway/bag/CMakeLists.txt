@@ -1,0 +1,5 @@
+# pivot_bag: recorder and replayer of DDS traffic as MCAP, on raw endpoints and the IDL codec.
+add_library(pivot_bag STATIC src/raw_types.cc src/recorder.cc src/replayer.cc)
+target_include_directories(pivot_bag PUBLIC include)
+target_link_libraries(pivot_bag PUBLIC pivot_mesh pivot_mcap pivot_idl_codec)
+pivot_strict(pivot_bag)

@@ -1,0 +1,212 @@
+// Record a live multi-process run, replay it into a fresh domain and re-record it; kill a
+// recorder and recover its file; feed the bag tools bad files.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "pivot/idl_codec/idl_codec.h"
+#include "pivot/mcap/reader.h"
+#include "pivot/mesh/loop_stats.h"
+#include "pivot/testing/subprocess.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+using pivot::testing::RunCommand;
+using pivot::testing::Subprocess;
+using pivot::testing::WaitUntil;
+
+// Fast DDS pads a payload it sends to a multiple of 4 bytes with zeros when the sample's
+// CDR length is not one (only some heartbeats here): the CDR content is the same, so the
+// comparison ignores up to 3 trailing zero bytes.
+std::vector<uint8_t> WithoutPadding(std::vector<uint8_t> bytes) {
+  if (bytes.size() % 4 != 0) return bytes;
+  for (int i = 0; i < 3 && bytes.back() == 0; ++i) bytes.pop_back();
+  return bytes;
+}
+
+struct Recorded {
+  std::vector<uint64_t> log_time, publish_time;
+  std::vector<std::vector<uint8_t>> payload;
+};
+
+// Messages per topic; heartbeats of the process `skip_pid` (a recorder's own) left out.
+std::map<std::string, Recorded> ReadAll(const std::string& path, int skip_pid = 0) {
+  const auto& heartbeat = pivot::idl_codec::ProjectTypes().Get("pivot::health::Heartbeat");
+  pivot::mcap::Reader reader(path);
+  std::map<std::string, Recorded> out;
+  auto cursor = reader.Messages();
+  pivot::mcap::MessageView m;
+  while (cursor.Next(&m)) {
+    if (m.channel->topic == "pivot/mesh/heartbeat" && skip_pid != 0 &&
+        pivot::idl_codec::Decode(heartbeat, m.data, m.size)["pid"] == skip_pid) {
+      continue;
+    }
+    auto& r = out[m.channel->topic];
+    r.log_time.push_back(m.log_time);
+    r.publish_time.push_back(m.publish_time);
+    r.payload.emplace_back(m.data, m.data + m.size);
+  }
+  return out;
+}
+
+bool Recording(const Subprocess& recorder, const std::vector<std::string>& topics) {
+  const std::string out = recorder.Output();
+  for (const auto& t : topics) {
+    if (out.find("recording " + t) == std::string::npos) return false;
+  }
+  return true;
+}
+
+int ExitCode(Subprocess& p, std::chrono::milliseconds timeout) {
+  const auto status = p.Wait(timeout);
+  if (!status) return -1000;
+  return WIFEXITED(*status) ? WEXITSTATUS(*status) : -WTERMSIG(*status);
+}
+
+TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
+  const std::string dir = pivot::testing::MakeTempDir("pivot_record_replay");
+  const std::string first = dir + "/first.mcap", second = dir + "/second.mcap";
+  const std::vector<std::string> topics = {"pivot/test/probe", "pivot/mesh/heartbeat"};
+
+  // A live run on domain 30: a talker at 100 Hz and a listener, recorded.
+  {
+    Subprocess talker({"pivot_probe", "--domain", "30", "--name", "talker", "--role", "talker", "--rate", "100"},
+                      {}, dir + "/talker.log");
+    Subprocess listener({"pivot_probe", "--domain", "30", "--name", "listener", "--role", "listener"}, {},
+                        dir + "/listener.log");
+    Subprocess recorder({"pivot", "--domain", "30", "record", "-o", first, "--topics", topics[0], topics[1]},
+                        {}, dir + "/recorder1.log");
+    ASSERT_TRUE(WaitUntil([&] { return Recording(recorder, topics); }, 60s)) << recorder.Output();
+    std::this_thread::sleep_for(3s);  // the length of the recording, not a synchronisation
+    talker.Signal(SIGINT);
+    listener.Signal(SIGINT);
+    ASSERT_EQ(ExitCode(talker, 20s), 0);
+    ASSERT_EQ(ExitCode(listener, 20s), 0);
+    std::this_thread::sleep_for(500ms);  // let the last samples reach the recorder
+    recorder.Signal(SIGINT);
+    ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();  // 0: nothing dropped or lost
+    EXPECT_NE(recorder.Output().find("dropped 0, lost 0"), std::string::npos) << recorder.Output();
+  }
+
+  // Replay into domain 31 at rate 1 and record again.
+  Subprocess recorder({"pivot", "--domain", "31", "record", "-o", second, "--topics", topics[0], topics[1]},
+                      {}, dir + "/recorder2.log");
+  ASSERT_TRUE(WaitUntil([&] { return Recording(recorder, {topics[1]}); }, 60s)) << recorder.Output();
+  const auto replay = RunCommand({"pivot", "--domain", "31", "replay", first, "--wait", "30"}, {}, 120s);
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  std::printf("%s", replay.output.substr(replay.output.find("replayed")).c_str());
+  std::this_thread::sleep_for(500ms);
+  recorder.Signal(SIGINT);
+  ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();
+
+  const auto a = ReadAll(first);
+  const auto b = ReadAll(second, recorder.pid());
+  for (const auto& topic : topics) {
+    ASSERT_TRUE(a.count(topic)) << topic;
+    ASSERT_TRUE(b.count(topic)) << topic;
+    const auto& ra = a.at(topic);
+    const auto& rb = b.at(topic);
+    ASSERT_EQ(ra.payload.size(), rb.payload.size()) << topic;
+    EXPECT_GT(ra.payload.size(), 10u) << topic;
+    // Same bytes. Messages of different writers (heartbeats of several processes) that were
+    // written within microseconds of each other may be re-recorded in another order, so
+    // messages are matched by content (every payload carries a sequence number).
+    std::map<std::vector<uint8_t>, size_t> index_in_b;
+    for (size_t j = 0; j < rb.payload.size(); ++j) index_in_b[WithoutPadding(rb.payload[j])] = j;
+    ASSERT_EQ(index_in_b.size(), rb.payload.size()) << topic << ": duplicate payloads";
+    std::vector<double> offset_us;
+    for (size_t i = 0; i < ra.payload.size(); ++i) {
+      const auto it = index_in_b.find(WithoutPadding(ra.payload[i]));
+      ASSERT_NE(it, index_in_b.end()) << topic << " message " << i << " missing from the replay";
+      // The replay schedules by the first recording's log times and its writes are stamped
+      // (publish time) when they happen: publish time minus scheduled time, less its median
+      // (the replay's start), is the replay's timing error.
+      offset_us.push_back((static_cast<double>(rb.publish_time[it->second]) -
+                           static_cast<double>(ra.log_time[i])) / 1000.0);
+    }
+    const double median = pivot::mesh::Percentile(offset_us, 50);
+    std::vector<double> timing_error_us;
+    for (double o : offset_us) timing_error_us.push_back(std::abs(o - median));
+    const double p50 = pivot::mesh::Percentile(timing_error_us, 50);
+    const double p99 = pivot::mesh::Percentile(timing_error_us, 99);
+    const double max = pivot::mesh::Percentile(timing_error_us, 100);
+    std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                topic.c_str(), ra.payload.size(), p50, p99, max);
+    // 9 in 10 messages within 1 ms is asserted; the tail (p99, max) is printed: on a loaded
+    // 2-core machine a write can wait behind a preempted DDS thread for a few milliseconds.
+    EXPECT_LT(pivot::mesh::Percentile(timing_error_us, 90), 1000.0) << topic;
+  }
+}
+
+TEST(RecordReplay, KilledRecorderLosesAtMostItsOpenChunk) {
+  const std::string dir = pivot::testing::MakeTempDir("pivot_record_kill");
+  const std::string killed = dir + "/killed.mcap", repaired = dir + "/repaired.mcap";
+  Subprocess talker({"pivot_probe", "--domain", "32", "--name", "talker", "--role", "talker", "--rate", "200"},
+                    {}, dir + "/talker.log");
+  Subprocess recorder({"pivot", "--domain", "32", "record", "-o", killed, "--topics", "pivot/test/probe",
+                       "--chunk-size", "16384"},
+                      {}, dir + "/recorder.log");
+  ASSERT_TRUE(WaitUntil([&] { return Recording(recorder, {"pivot/test/probe"}); }, 60s)) << recorder.Output();
+  std::this_thread::sleep_for(3s);
+  recorder.Signal(SIGKILL);
+  ASSERT_EQ(ExitCode(recorder, 20s), -SIGKILL);
+  talker.Signal(SIGINT);
+  ASSERT_EQ(ExitCode(talker, 20s), 0);
+
+  // The killed file is refused with advice, not a crash.
+  auto info = RunCommand({"pivot", "bag", "info", killed}, {}, 60s);
+  EXPECT_EQ(info.exit_code, 0) << info.output;  // info reads incomplete files as far as they go
+  EXPECT_NE(info.output.find("INCOMPLETE"), std::string::npos) << info.output;
+
+  const auto recover = RunCommand({"pivot", "bag", "recover", killed, repaired}, {}, 60s);
+  ASSERT_EQ(recover.exit_code, 0) << recover.output;
+  std::printf("%s", recover.output.c_str());
+  const auto got = ReadAll(repaired);
+  ASSERT_TRUE(got.count("pivot/test/probe"));
+  const auto& r = got.at("pivot/test/probe");
+  const auto& type = pivot::idl_codec::ProjectTypes().Get("pivot::robot::JointCommand");
+  uint64_t previous = 0;
+  for (const auto& payload : r.payload) {
+    const uint64_t step = pivot::idl_codec::Decode(type, payload)["step"];
+    if (previous != 0) {
+      ASSERT_EQ(step, previous + 1) << "a message inside the recording was lost";
+    }
+    previous = step;
+  }
+  // Everything older than one chunk survived: what is missing at the end fits in one 16 KiB
+  // chunk of ~300-byte records.
+  pivot::mcap::Reader reader(repaired);
+  const double per_chunk = static_cast<double>(r.payload.size()) / static_cast<double>(reader.statistics().chunk_count);
+  const std::string talker_out = talker.Output();
+  const uint64_t sent = std::stoull(talker_out.substr(talker_out.rfind("sent ") + 5));
+  // The talker ran on briefly after the kill (until its SIGINT): allow 0.5 s of it.
+  EXPECT_LE(static_cast<double>(sent - previous), 2.0 * per_chunk + 100.0)
+      << "sent " << sent << ", recovered up to " << previous;
+  EXPECT_GE(reader.statistics().chunk_count, 5u);
+}
+
+TEST(RecordReplay, BadFilesGetClearErrors) {
+  const std::string dir = pivot::testing::MakeTempDir("pivot_bad_bags");
+  std::ofstream(dir + "/empty.mcap").close();
+  std::ofstream(dir + "/text.mcap") << "this is not an MCAP file at all\n";
+  std::ofstream(dir + "/magic.mcap") << "\x89MCAP0\r\n";
+  for (const std::string name : {"empty.mcap", "text.mcap", "magic.mcap", "missing.mcap"}) {
+    const std::string path = dir + "/" + name;
+    for (const auto& args : std::vector<std::vector<std::string>>{
+             {"pivot", "bag", "info", path},
+             {"pivot", "bag", "export", path, "--topic", "x"},
+             {"pivot", "bag", "recover", path, dir + "/out.mcap"},
+             {"pivot", "--domain", "33", "replay", path, "--min-readers", "0"}}) {
+      const auto r = RunCommand(args, {}, 60s);
+      EXPECT_EQ(r.exit_code, 1) << args[2] << " " << name << ":\n" << r.output;  // not a crash
+      EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
+    }
+  }
+}
+
+}  // namespace
