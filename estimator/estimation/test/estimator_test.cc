@@ -321,6 +321,23 @@ TEST(EstimationEstimator, LongRunStaysAccurate) {
   EXPECT_LT(std::abs(s.estimate.mass - cfg.truth.mass), 4.0 * s.std.mass);
 }
 
+// Other losses and an unknown-phase stretch (only grasp consistency) run and stay sane.
+TEST(EstimationEstimator, LossVariantsAndUnknownPhase) {
+  synthetic::Config cfg;
+  std::vector<Sample> samples = synthetic::Generate(cfg);
+  for (Sample& s : samples) {
+    if (s.t < 0.5) s.phase = Phase::kUnknown;
+  }
+  for (LossType loss : {LossType::kCauchy, LossType::kNone}) {
+    EstimatorOptions o = TestOptions();
+    o.loss = loss;
+    Estimator est(cfg.model, o);
+    const EstimateSummary s = RunAll(&est, samples);
+    Print(loss == LossType::kCauchy ? "cauchy" : "no-loss", s, cfg.truth);
+    ExpectAccurate(s, cfg.truth, 0.05, 0.003);
+  }
+}
+
 // Same stream, same estimates (replay determinism).
 TEST(EstimationEstimator, Deterministic) {
   synthetic::Config cfg;
