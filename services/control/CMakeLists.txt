@@ -16,20 +16,20 @@ pivot_strict(pivot_control)
 
 pivot_test(control_force_impedance_test
   SOURCES test/force_impedance_test.cc
-  LIBS pivot_control LABELS control TIMEOUT 60)
+  LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
 pivot_test(control_balance_test
   SOURCES test/balance_test.cc
-  LIBS pivot_control LABELS control TIMEOUT 60)
+  LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
 pivot_test(control_wbik_stepper_test
   SOURCES test/wbik_stepper_test.cc
-  LIBS pivot_control LABELS control TIMEOUT 60)
+  LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
 pivot_test(control_controller_test
   SOURCES test/controller_test.cc
-  LIBS pivot_control LABELS control TIMEOUT 60)
+  LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
 # Own executable: replaces the global operator new to count allocations.
 pivot_test(control_alloc_test
   SOURCES test/alloc_test.cc
-  LIBS pivot_control LABELS control TIMEOUT 60)
+  LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
 
 # Benchmark (not a CTest test): build/bin/bench_control
 add_executable(bench_control bench/bench_control.cc)

@@ -12,7 +12,7 @@ pivot_strict(pivot_mcap)
 pivot_test(mcap_roundtrip SOURCES test/roundtrip_test.cc LIBS pivot_mcap TIMEOUT 60)
 pivot_test(mcap_robustness SOURCES test/robustness_test.cc LIBS pivot_mcap TIMEOUT 120)
 pivot_test(mcap_crash SOURCES test/crash_test.cc LIBS pivot_mcap TIMEOUT 60)
-pivot_test(mcap_writer_alloc SOURCES test/alloc_test.cc LIBS pivot_mcap TIMEOUT 60)
+pivot_test(mcap_writer_alloc SOURCES test/alloc_test.cc LIBS pivot_mcap pivot_allocation_counter TIMEOUT 60)
 
 add_executable(bench_mcap bench/bench_mcap.cc)
 target_link_libraries(bench_mcap PRIVATE pivot_mcap benchmark::benchmark Threads::Threads)

@@ -21,7 +21,7 @@ pivot_test(robot_model_ik_test
 # Own executable: it replaces the global operator new to count allocations.
 pivot_test(robot_model_alloc_test
   SOURCES test/robot_model_alloc_test.cc
-  LIBS pivot_robot_model
+  LIBS pivot_robot_model pivot_allocation_counter
   LABELS robot_model
   TIMEOUT 60)
 

@@ -9,19 +9,15 @@
 #include <vector>
 
 #include "pivot/mcap/writer.h"
+#include "pivot/testing/allocation_counter.h"
 #include "test_util.h"
 
 namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Counted by pivot_allocation_counter, which replaces the global operator new.
+struct AllocationCounter {
+  long load() const { return pivot::testing::AllocationCount(); }
+} g_allocations;
+}  // namespace
 
 namespace pivot::mcap {
 namespace {

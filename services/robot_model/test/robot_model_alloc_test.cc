@@ -6,53 +6,25 @@
 
 #include <gtest/gtest.h>
 
+#include "pivot/testing/allocation_counter.h"
+
 #include "grasp.h"
 #include "pivot/robot_model/ik.h"
 #include "test_util.h"
 
 namespace {
-std::atomic<long> g_allocations{0};
-
-void* Allocate(std::size_t n, std::size_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (n == 0) n = 1;
-  void* p = align > alignof(std::max_align_t)
-                ? std::aligned_alloc(align, (n + align - 1) / align * align)
-                : std::malloc(n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
+// Counted by pivot_allocation_counter, which replaces the global operator new.
+struct AllocationCounter {
+  long load() const { return pivot::testing::AllocationCount(); }
+} g_allocations;
 }  // namespace
-
-void* operator new(std::size_t n) { return Allocate(n, 0); }
-void* operator new[](std::size_t n) { return Allocate(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return Allocate(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return Allocate(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try { return Allocate(n, 0); } catch (...) { return nullptr; }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try { return Allocate(n, 0); } catch (...) { return nullptr; }
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace pivot::robot_model {
 namespace {
 
 TEST(RobotModelAlloc, CountingAllocatorWorks) {
   const long before = g_allocations.load();
-  auto* p = new double[16];
+  double* volatile p = new double[16];  // volatile: the new-expression cannot be elided
   delete[] p;
   EXPECT_EQ(g_allocations.load(), before + 1);
 }
