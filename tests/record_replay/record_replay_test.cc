@@ -6,6 +6,8 @@
 
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "pivot/idl_codec/idl_codec.h"
@@ -141,6 +143,44 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
     // 2-core machine a write can wait behind a preempted DDS thread for a few milliseconds.
     EXPECT_LT(pivot::mesh::Percentile(timing_error_us, 90), 1000.0) << topic;
   }
+}
+
+TEST(RecordReplay, RecordingsOpenInReadersThisProjectDidNotWrite) {
+  // A live recording, opened by @mcap/core and decoded with @foxglove/omgidl-serialization
+  // from the schema stored in the file.
+  const std::string dir = pivot::testing::MakeTempDir("pivot_record_interop");
+  const std::string file = dir + "/live.mcap";
+  {
+    Subprocess talker({"pivot_probe", "--domain", "34", "--name", "talker", "--role", "talker", "--rate", "50"},
+                      {}, dir + "/talker.log");
+    Subprocess recorder({"pivot", "--domain", "34", "record", "-o", file, "--max-duration", "30"}, {},
+                        dir + "/recorder.log");
+    ASSERT_TRUE(WaitUntil([&] { return Recording(recorder, {"pivot/test/probe", "pivot/mesh/heartbeat"}); }, 60s))
+        << recorder.Output();
+    std::this_thread::sleep_for(1s);
+    recorder.Signal(SIGINT);
+    ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();
+  }
+  const auto decoded = RunCommand({"bash", pivot::testing::SourceDir() + "/tests/mcap_interop/decode_recording.sh", file},
+                                  {}, 300s);
+  ASSERT_EQ(decoded.exit_code, 0) << decoded.output;
+  std::map<std::string, nlohmann::json> by_topic;
+  std::istringstream lines(decoded.output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] != '{') continue;
+    const auto j = nlohmann::json::parse(line);
+    by_topic[j["topic"]] = j;
+  }
+  ASSERT_TRUE(by_topic.count("pivot/test/probe")) << decoded.output;
+  ASSERT_TRUE(by_topic.count("pivot/mesh/heartbeat")) << decoded.output;
+  EXPECT_EQ(by_topic["pivot/test/probe"]["schema"], "pivot::robot::JointCommand");
+  EXPECT_GT(by_topic["pivot/test/probe"]["first"]["step"].get<uint64_t>(), 0u);
+  EXPECT_EQ(by_topic["pivot/test/probe"]["first"]["q"].size(), 30u);
+  EXPECT_EQ(by_topic["pivot/mesh/heartbeat"]["schema"], "pivot::health::Heartbeat");
+  EXPECT_FALSE(by_topic["pivot/mesh/heartbeat"]["first"]["name"].get<std::string>().empty());
+  // Same counts as our own reader sees.
+  const auto ours = ReadAll(file);
+  EXPECT_EQ(by_topic["pivot/test/probe"]["messages"].get<size_t>(), ours.at("pivot/test/probe").payload.size());
 }
 
 TEST(RecordReplay, KilledRecorderLosesAtMostItsOpenChunk) {
