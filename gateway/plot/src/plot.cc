@@ -67,6 +67,31 @@ std::string Fmt(double v) {
   return b;
 }
 
+// "set yrange [a:b]" around the finite values, padded by 8 %, at least min_span tall (gnuplot's
+// autoscale makes a constant series an unreadable [-1:1] axis).
+std::string YRange(const std::vector<double>& values, double min_span, double floor_at = NAN) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (!std::isfinite(lo)) return "set autoscale y\n";
+  const double pad = 0.08 * (hi - lo);
+  lo -= pad;
+  hi += pad;
+  if (hi - lo < min_span) {
+    const double mid = 0.5 * (lo + hi);
+    lo = mid - 0.5 * min_span;
+    hi = mid + 0.5 * min_span;
+  }
+  if (std::isfinite(floor_at) && lo < floor_at) {
+    hi += floor_at - lo;
+    lo = floor_at;
+  }
+  return "set yrange [" + Fmt(lo) + ":" + Fmt(hi) + "]\n";
+}
+
 double Yaw(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
   return std::atan2(R(1, 0), R(0, 0));
@@ -112,11 +137,14 @@ void Fig9(Context& c) {
     return Eigen::Vector3d(t.box_position + t.box_orientation * t.box_com);
   };
   const Eigen::Vector3d p0 = com_world(tr.front());
+  std::vector<double> xs, ys;
   std::ostringstream d;
   d << "# box CoM in the world frame (box pose from ground truth composed with box_com)\n"
     << "# t[s] x[m] y[m] z[m] dx[m] dy[m]  (d = displacement from the first sample)\n";
   for (const auto& t : tr) {
     const Eigen::Vector3d p = com_world(t);
+    xs.push_back(p.x());
+    ys.push_back(p.y());
     d << Fmt(c.T(t.stamp)) << ' ' << Fmt(p.x()) << ' ' << Fmt(p.y()) << ' ' << Fmt(p.z()) << ' '
       << Fmt(p.x() - p0.x()) << ' ' << Fmt(p.y() - p0.y()) << '\n';
   }
@@ -128,9 +156,9 @@ void Fig9(Context& c) {
                 p1.x() - p0.x(), p1.y() - p0.y());
   std::ostringstream s;
   s << "set multiplot layout 2,1 title " << internal::GpQuote(title) << "\n"
-    << "set ylabel 'box CoM x [m]'\n"
+    << "set key inside top left\nset ylabel 'box CoM x [m]'\n" << YRange(xs, 0.02)
     << "plot data using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'x'\n"
-    << "set ylabel 'box CoM y [m]'\n"
+    << "set ylabel 'box CoM y [m]'\n" << YRange(ys, 0.02)
     << "plot data using 1:3 with lines lw 2 lc rgb '#d62728' title 'y'\n"
     << "unset multiplot\n";
   c.Emit("fig9_box_com", d.str(), s.str());
@@ -138,12 +166,15 @@ void Fig9(Context& c) {
 
 void Fig10(Context& c) {
   MovingAverage avg_r(c.options.average_window), avg_l(c.options.average_window);
+  std::vector<double> mags = {0.0, c.options.reference_force_n};
   std::ostringstream d;
   d << "# contact force magnitudes |ft[0].force| (right wrist), |ft[1].force| (left wrist)\n"
     << "# t[s] right[N] left[N] right_avg[N] left_avg[N]  (avg: trailing mean of the last "
     << c.options.average_window << " samples)\n";
   for (const auto& s : c.rec.states) {
     const double fr = s.force_right.norm(), fl = s.force_left.norm();
+    mags.push_back(fr);
+    mags.push_back(fl);
     const Eigen::Vector3d ar = avg_r.Push(Eigen::Vector3d(fr, 0, 0));
     const Eigen::Vector3d al = avg_l.Push(Eigen::Vector3d(fl, 0, 0));
     d << Fmt(c.T(s.stamp)) << ' ' << Fmt(fr) << ' ' << Fmt(fl) << ' ' << Fmt(ar.x()) << ' '
@@ -153,7 +184,7 @@ void Fig10(Context& c) {
   std::ostringstream s;
   s << "set title 'Contact forces of the hands (wrist sensors, cf. paper Fig. 10)'\n"
     << "set ylabel 'force magnitude [N]'\n"
-    << "set yrange [0:*]\n"
+    << YRange(mags, 1.0, 0.0)
     << "plot data using 1:2 with lines lw 0.5 lc rgb '#9ecae1' title 'right (raw)', \\\n"
     << "     data using 1:3 with lines lw 0.5 lc rgb '#fdae6b' title 'left (raw)', \\\n"
     << "     data using 1:4 with lines lw 2 lc rgb '#1f77b4' title 'right, mean of " << n
@@ -186,6 +217,7 @@ bool Fig11(Context& c, std::string* why) {
     << "# t[s] com_x[m] ps_x[m] ps_avg_x[m] feet_centre_x[m] com_y[m] ps_y[m] ps_avg_y[m] "
        "feet_centre_y[m]\n";
   size_t paired = 0;
+  std::vector<double> xs;
   robot_model::ConfigVector q;
   for (const auto& s : c.rec.states) {
     const int ti = internal::NearestTruth(c.rec, s.stamp, c.options.max_pair_gap_s);
@@ -212,6 +244,7 @@ bool Fig11(Context& c, std::string* why) {
     const Eigen::Vector3d feet = 0.5 * (robot_model::FramePose(model, data, f_rs).translation() +
                                         robot_model::FramePose(model, data, f_ls).translation());
     const double nan = std::nan("");
+    for (double v : {t.com.x(), raw.valid ? raw.p_s.x() : nan, feet.x()}) xs.push_back(v);
     d << Fmt(c.T(s.stamp)) << ' ' << Fmt(t.com.x()) << ' ' << Fmt(raw.valid ? raw.p_s.x() : nan)
       << ' ' << Fmt(avg.valid ? avg.p_s.x() : nan) << ' ' << Fmt(feet.x()) << ' '
       << Fmt(t.com.y()) << ' ' << Fmt(raw.valid ? raw.p_s.y() : nan) << ' '
@@ -225,7 +258,7 @@ bool Fig11(Context& c, std::string* why) {
   }
   std::ostringstream s;
   s << "set title 'Static balancing point and CoM, x (cf. paper Fig. 11)'\n"
-    << "set ylabel 'x (world) [m]'\n"
+    << "set ylabel 'x (world) [m]'\n" << YRange(xs, 0.02)
     << "plot data using 1:3 with lines lw 0.5 lc rgb '#bbbbbb' title 'x_s (raw forces)', \\\n"
     << "     data using 1:4 with lines lw 2 lc rgb '#d62728' title 'x_s (mean of "
     << c.options.average_window << ")', \\\n"
@@ -242,17 +275,21 @@ void Joints(Context& c) {
       if (name == robot_model::kJointNames[j]) idx.push_back(j);
     }
   }
+  std::vector<double> angles;
   std::ostringstream d;
   d << "# joint encoder angles [deg] from " << internal::kStateTopic << "\n# t[s]";
   for (const auto& name : c.options.joints) d << ' ' << name << "[deg]";
   d << '\n';
   for (const auto& s : c.rec.states) {
     d << Fmt(c.T(s.stamp));
-    for (int j : idx) d << ' ' << Fmt(s.q[j] * 180.0 / M_PI);
+    for (int j : idx) {
+      angles.push_back(s.q[j] * 180.0 / M_PI);
+      d << ' ' << Fmt(angles.back());
+    }
     d << '\n';
   }
   std::ostringstream s;
-  s << "set title 'Joint angles (encoders)'\nset ylabel 'angle [deg]'\nplot ";
+  s << "set title 'Joint angles (encoders)'\nset ylabel 'angle [deg]'\n" << YRange(angles, 5.0) << "plot ";
   for (size_t k = 0; k < idx.size(); ++k) {
     if (k) s << ", \\\n     ";
     s << "data using 1:" << k + 2 << " with lines lw 2 title " << internal::GpQuote(c.options.joints[k]);
@@ -265,6 +302,7 @@ void BoxYaw(Context& c) {
   std::ostringstream d;
   d << "# box orientation from ground truth: yaw about world z (unwrapped) and tilt (angle of the\n"
     << "# box z axis from vertical, the pivot inclination)\n# t[s] yaw[deg] tilt[deg]\n";
+  std::vector<double> yaws, tilts;
   double prev = 0, offset = 0;
   bool first = true;
   for (const auto& t : c.rec.truth) {
@@ -275,14 +313,16 @@ void BoxYaw(Context& c) {
     }
     first = false;
     prev = yaw + offset;
+    yaws.push_back(prev * 180.0 / M_PI);
+    tilts.push_back(TiltDeg(t.box_orientation));
     d << Fmt(c.T(t.stamp)) << ' ' << Fmt(prev * 180.0 / M_PI) << ' '
       << Fmt(TiltDeg(t.box_orientation)) << '\n';
   }
   std::ostringstream s;
   s << "set multiplot layout 2,1 title 'Box orientation (ground truth)'\n"
-    << "set ylabel 'yaw [deg]'\n"
+    << "set key inside top left\nset ylabel 'yaw [deg]'\n" << YRange(yaws, 2.0)
     << "plot data using 1:2 with lines lw 2 lc rgb '#2ca02c' title 'box yaw'\n"
-    << "set ylabel 'tilt [deg]'\n"
+    << "set ylabel 'tilt [deg]'\n" << YRange(tilts, 2.0)
     << "plot data using 1:3 with lines lw 2 lc rgb '#9467bd' title 'box tilt from vertical'\n"
     << "unset multiplot\n";
   c.Emit("box_yaw", d.str(), s.str());

@@ -251,7 +251,7 @@ void Snapshot(const std::string& mcap_path, const std::string& out_png,
     << internal::GpTerminal(png.string(), options.width, options.height)
     << "data = " << internal::GpQuote(dat) << "\n"
     << "set multiplot layout 1,2 title " << internal::GpQuote(title) << " noenhanced\n"
-    << "set grid\nset size ratio -1\nset key top left\n"
+    << "set grid\nset size ratio -1\nset key below horizontal\n"
     << "set xrange [" << F(x0) << ":" << F(x1) << "]\n"
     << "set title 'side view (x-z)'\nset xlabel 'x [m]'\nset ylabel 'z [m]'\n"
     << "set yrange [" << F(z0) << ":" << F(z1) << "]\n"

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -144,7 +145,8 @@ class PlotTest : public ::testing::Test {
     have_gnuplot_ = !pivot::plot::FindGnuplot().empty();
   }
   void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
+    // PIVOT_PLOT_KEEP=1 keeps the figures for a look.
+    if (!HasFailure() && !std::getenv("PIVOT_PLOT_KEEP")) fs::remove_all(dir_);
   }
   fs::path dir_;
   bool have_gnuplot_ = false;
