@@ -129,7 +129,9 @@ Recording LoadRecording(const std::string& path) {
           for (int i = 0; i < 30; ++i) s.q[i] = Num(q.at(i));
           s.force_right = Vec(j.at("ft").at(0).at("force"));
           s.force_left = Vec(j.at("ft").at(1).at("force"));
-          rec.states.push_back(s);
+          // A sample without a usable time cannot be placed on the axis (and NaN would break
+          // the sort below).
+          if (std::isfinite(s.stamp)) rec.states.push_back(s);
         } else {
           TruthSample t;
           t.stamp = Num(j.at("stamp"));
@@ -141,7 +143,7 @@ Recording LoadRecording(const std::string& path) {
           t.com = Vec(j.at("com"));
           t.box_com = Vec(j.at("box_com"));
           t.fell = j.at("fell").get<bool>();
-          rec.truth.push_back(t);
+          if (std::isfinite(t.stamp)) rec.truth.push_back(t);
         }
       } catch (const pivot::mcap::Error&) {
         throw;

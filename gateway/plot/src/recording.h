@@ -41,7 +41,7 @@ struct Recording {
   std::string path;
   bool has_state_topic = false;
   bool has_truth_topic = false;
-  std::vector<StateSample> states;  // sorted by stamp
+  std::vector<StateSample> states;  // sorted by stamp; samples with a non-finite stamp dropped
   std::vector<TruthSample> truth;   // sorted by stamp
   double t0 = 0;                    // earliest stamp of both series
   std::vector<std::pair<std::string, std::map<std::string, std::string>>> metadata;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -34,6 +35,7 @@ struct Options {
   bool state = true;
   bool truth = true;
   std::string box_size_metadata;  // "" = none
+  uint64_t chunk_size = 1u << 20;
 };
 
 // 3 s of half-sitting states with wrist forces ramping to 25 N in the first second, and ground
@@ -48,7 +50,9 @@ void WriteRecording(const std::string& path, const Options& o) {
   const auto q = pivot::robot_model::StandingConfiguration(model, joints);
   pivot::robot_model::ForwardKinematics(model, q, &data);
 
-  pivot::mcap::Writer w(path);
+  pivot::mcap::WriterOptions wo;
+  wo.chunk_size = o.chunk_size;
+  pivot::mcap::Writer w(path, wo);
   w.WriteMetadata({"pivot", {{"version", "test"}}});
   if (!o.box_size_metadata.empty()) w.WriteMetadata({"scenario", {{"box.size", o.box_size_metadata}}});
   const uint16_t ss = w.AddSchema("pivot::robot::RobotState", "omgidl",
@@ -261,6 +265,29 @@ TEST_F(PlotTest, BadInputGivesAClearError) {
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("elbow"), std::string::npos);
   EXPECT_THROW(pivot::plot::PlotRun(text, (dir_ / "fig").string(), bad), std::runtime_error);
+}
+
+TEST_F(PlotTest, TruncatedRecordingIsReadUpToItsLastCompleteChunk) {
+  const std::string full = (dir_ / "full.mcap").string();
+  Options o;
+  o.chunk_size = 16 * 1024;
+  WriteRecording(full, o);
+  // A killed recorder leaves no summary or footer: keep the first half of the bytes.
+  const std::string cut = (dir_ / "cut.mcap").string();
+  {
+    std::ifstream in(full, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  pivot::plot::PlotOptions options;
+  options.render = false;
+  const auto summary = pivot::plot::PlotRun(cut, (dir_ / "fig").string(), options);
+  EXPECT_GT(summary.state_samples, 100u);
+  EXPECT_LT(summary.state_samples, static_cast<size_t>(kSteps));
+  EXPECT_TRUE(summary.skipped.empty());
+  EXPECT_TRUE(summary.files.empty());  // render = false: data and scripts only
+  EXPECT_EQ(summary.data_files.size(), 5u);
+  EXPECT_TRUE(fs::exists(dir_ / "fig" / "fig11_balance.gp"));
 }
 
 TEST_F(PlotTest, SnapshotDrawsRobotAndBox) {
