@@ -118,7 +118,7 @@ struct Context {
     s << "# " << name << ".png from " << rec.path << " (pivot plot)\n"
       << internal::GpTerminal(png.string(), options.width, options.height)
       << "data = " << internal::GpQuote(dat.string()) << "\n"
-      << "set grid\nset key outside bottom center horizontal\nset xlabel 'time [s]'\n"
+      << "set grid\nset key outside bottom center horizontal\nset xlabel 'time [s]'\nset autoscale xfix\n"
       << body;
     internal::WriteTextFile(gp.string(), s.str());
     summary->data_files.push_back(dat.string());
