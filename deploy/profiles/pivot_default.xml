@@ -126,6 +126,19 @@
       </qos>
     </data_reader>
 
+    <!-- Bulk streams (benchmarks, replays faster than real time): deep writer history so a
+         briefly slower reader is caught up from it instead of losing samples. -->
+    <data_writer profile_name="pivot.bulk">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+      </topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_writer>
+
     <!-- Recorder and echo: reliable, deep history, so nothing is lost while the writer
          thread drains the queue. Volatile: a recording starts when the recorder does. -->
     <data_reader profile_name="pivot.record">

@@ -32,5 +32,6 @@ void AddEchoCommand(CLI::App& app, CliContext& context);
 void AddRecordCommand(CLI::App& app, CliContext& context);
 void AddReplayCommand(CLI::App& app, CliContext& context);
 void AddBagCommand(CLI::App& app, CliContext& context);
+void AddPlotCommands(CLI::App& app, CliContext& context);
 
 }  // namespace pivot::cli

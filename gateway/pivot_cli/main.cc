@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   pivot::cli::AddRecordCommand(app, context);
   pivot::cli::AddReplayCommand(app, context);
   pivot::cli::AddBagCommand(app, context);
+  pivot::cli::AddPlotCommands(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

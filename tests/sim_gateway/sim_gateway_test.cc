@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <regex>
+#include <thread>
 
 #include "pivot/testing/subprocess.h"
 
@@ -70,6 +71,41 @@ TEST(SimGateway, RealtimeDeadmanHoldsWhenCommandsStop) {
   const auto r = RunScene("21", {"--mode", "realtime"}, {"--duration", "2", "--silent-after", "1"}, dir);
   ASSERT_GT(r.steps, 0u) << r.log;
   EXPECT_EQ(r.holding, 1) << "no command for more than 50 ms must put the robot on hold\n" << r.log;
+}
+
+TEST(SimGateway, RecordedSceneGivesFiguresAndASnapshot) {
+  const std::string dir = pivot::testing::MakeTempDir("pivot_sim_plot");
+  const std::string file = dir + "/scene.mcap";
+  Subprocess recorder({"pivot", "--domain", "22", "record", "-o", file, "--topics", "pivot/robot/*", "pivot/sim/*"},
+                      {}, dir + "/recorder.log");
+  ASSERT_TRUE(pivot::testing::WaitUntil(
+      [&] { return recorder.Output().find("domain 22") != std::string::npos; }, 60s));
+  Subprocess gateway({"hrp2_gateway", "--domain", "22", "--duration", "2"}, {}, dir + "/gateway.log");
+  ASSERT_TRUE(pivot::testing::WaitUntil([&] {
+    const auto out = recorder.Output();
+    return out.find("recording pivot/robot/state") != std::string::npos &&
+           out.find("recording pivot/sim/ground_truth") != std::string::npos;
+  }, 60s)) << recorder.Output();
+  Subprocess commander({"hold_commander", "--domain", "22", "--duration", "2"}, {}, dir + "/commander.log");
+  ASSERT_TRUE(commander.Wait(240s).has_value());
+  ASSERT_TRUE(gateway.Wait(60s).has_value());
+  std::this_thread::sleep_for(500ms);
+  recorder.Signal(SIGINT);
+  ASSERT_TRUE(recorder.Wait(30s).has_value());
+
+  const auto info = pivot::testing::RunCommand({"pivot", "bag", "info", file, "--json"}, {}, 60s);
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("\"topic\":\"pivot/robot/state\",\"type\":\"pivot::robot::RobotState\",\"messages\":401"),
+            std::string::npos) << info.output;
+  const auto plot = pivot::testing::RunCommand({"pivot", "plot", file, "--out", dir + "/plots"}, {}, 120s);
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  for (const char* png : {"fig9_box_com.png", "fig10_contact_forces.png", "fig11_balance.png"}) {
+    EXPECT_NE(plot.output.find(png), std::string::npos) << plot.output;
+  }
+  const auto snap = pivot::testing::RunCommand(
+      {"pivot", "snapshot", file, "--time", "1.0", "--out", dir + "/snapshot.png"}, {}, 120s);
+  ASSERT_EQ(snap.exit_code, 0) << snap.output;
+  std::printf("figures of a recorded lockstep scene in %s\n", dir.c_str());
 }
 
 }  // namespace

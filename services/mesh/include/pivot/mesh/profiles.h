@@ -21,6 +21,7 @@ inline constexpr const char* kHeartbeat = "pivot.heartbeat";  ///< health, livel
 inline constexpr const char* kEvent = "pivot.event";          ///< goals, cancels, e-stop
 inline constexpr const char* kLatched = "pivot.latched";      ///< last value per key
 inline constexpr const char* kRecord = "pivot.record";        ///< recorder/echo readers
+inline constexpr const char* kBulk = "pivot.bulk";            ///< deep-history writers
 }  // namespace profile
 
 /// Checks a Fast DDS XML profile file before Fast DDS sees it: well-formed XML, the
