@@ -24,16 +24,9 @@ namespace {
 using namespace pivot::mesh;
 using Clock = std::chrono::steady_clock;
 
-Node::Options Options(const std::string& name, int domain) {
-  Node::Options o;
-  o.name = name;
-  o.domain = domain;
-  o.profile_path = ResolveProfilePath("");
-  return o;
-}
 
 int Publish(int domain, double rate, int count) {
-  Node node(Options("bench-publisher", domain));
+  Node node(Node::Options::For("bench-publisher", domain));
   auto& writer = node.CreateWriter<pivot::robot::RobotStatePubSubType>("pivot/bench/state", profile::kBulk);
   if (!writer.WaitForReaders(1, std::chrono::seconds(30))) return 2;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the reader side match too
@@ -71,7 +64,7 @@ int main(int argc, char** argv) {
   if (publish) return Publish(domain, rate, count);
 
   TopicWatcher watcher;
-  auto options = Options("bench-recorder", domain);
+  auto options = Node::Options::For("bench-recorder", domain);
   options.on_discovery = [&watcher](const DiscoveredEndpoint& e) { watcher.OnDiscovery(e); };
   Node node(options);
   pivot::bag::RecorderOptions ro;

@@ -1,8 +1,18 @@
 #include "pivot/bag/raw_types.h"
 
+#include <fnmatch.h>
+
 #include <cstring>
 
 namespace pivot::bag {
+
+bool MatchesAny(const std::vector<std::string>& patterns, const std::string& topic, bool empty_matches) {
+  if (patterns.empty()) return empty_matches;
+  for (const auto& p : patterns) {
+    if (fnmatch(p.c_str(), topic.c_str(), 0) == 0) return true;
+  }
+  return false;
+}
 
 pivot::mesh::RawTypeInfo RawTypeFor(const pivot::idl_codec::Type& type) {
   pivot::mesh::RawTypeInfo info;

@@ -1,6 +1,5 @@
 #include "pivot/bag/recorder.h"
 
-#include <fnmatch.h>
 #include <spdlog/spdlog.h>
 
 #include "pivot/bag/raw_types.h"
@@ -50,14 +49,7 @@ Recorder::Recorder(pivot::mesh::Node& node, pivot::mesh::TopicWatcher& watcher,
 Recorder::~Recorder() { Stop(); }
 
 bool Recorder::Matches(const std::string& topic) const {
-  for (const auto& pattern : options_.exclude) {
-    if (fnmatch(pattern.c_str(), topic.c_str(), 0) == 0) return false;
-  }
-  if (options_.topics.empty()) return true;
-  for (const auto& pattern : options_.topics) {
-    if (fnmatch(pattern.c_str(), topic.c_str(), 0) == 0) return true;
-  }
-  return false;
+  return !MatchesAny(options_.exclude, topic, false) && MatchesAny(options_.topics, topic, true);
 }
 
 void Recorder::Poll() {
@@ -86,11 +78,17 @@ void Recorder::Poll() {
       index = static_cast<uint16_t>(topics_.size() - 1);
     }
     subscribed_.insert(info.name);
+    // The recording of a topic starts with its first received sample: gaps DDS reports
+    // before that are samples written before the reader matched, not losses.
+    auto started = std::make_shared<std::atomic<bool>>(false);
     pivot::mesh::ReaderEvents events;
-    events.on_sample_lost = [this](int n) { counters_.lost += static_cast<uint64_t>(n); };
+    events.on_sample_lost = [this, started](int n) {
+      if (started->load()) counters_.lost += static_cast<uint64_t>(n);
+    };
     node_.CreateRawReader(
         info.name, RawTypeFor(*type), pivot::mesh::profile::kRecord,
-        [this, index](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta& meta) {
+        [this, index, started](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta& meta) {
+          started->store(true);
           const auto log_time = static_cast<uint64_t>(pivot::mesh::WallClockNs());
           {
             std::lock_guard<std::mutex> lock(queue_mutex_);

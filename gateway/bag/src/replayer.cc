@@ -1,6 +1,5 @@
 #include "pivot/bag/replayer.h"
 
-#include <fnmatch.h>
 #include <pthread.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
@@ -18,13 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-bool Selected(const std::vector<std::string>& patterns, const std::string& topic) {
-  if (patterns.empty()) return true;
-  for (const auto& p : patterns) {
-    if (fnmatch(p.c_str(), topic.c_str(), 0) == 0) return true;
-  }
-  return false;
-}
 
 }  // namespace
 
@@ -59,7 +51,7 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
   // One raw writer per selected channel whose schema is a project type.
   std::map<uint16_t, pivot::mesh::RawWriter*> writers;
   for (const auto& [id, channel] : reader.channels()) {
-    if (!Selected(options.topics, channel.topic)) continue;
+    if (!MatchesAny(options.topics, channel.topic, true)) continue;
     const auto schema_it = reader.schemas().find(channel.schema_id);
     if (schema_it == reader.schemas().end() || channel.message_encoding != "cdr") {
       spdlog::warn("skipping '{}': not a CDR channel with a schema", channel.topic);

@@ -28,16 +28,9 @@ using pivot::robot::RobotState;
 using pivot::robot::RobotStatePubSubType;
 using Clock = std::chrono::steady_clock;
 
-Node::Options Options(const std::string& name, int domain) {
-  Node::Options o;
-  o.name = name;
-  o.domain = domain;
-  o.profile_path = ResolveProfilePath("");
-  return o;
-}
 
 int RunPong(int domain, const StopToken& stop) {
-  Node node(Options("bench-pong", domain));
+  Node node(Node::Options::For("bench-pong", domain));
   auto& writer = node.CreateWriter<RobotStatePubSubType>("pivot/bench/pong", profile::kStream);
   node.CreateReader<RobotStatePubSubType>(
       "pivot/bench/ping", profile::kStream,
@@ -110,7 +103,7 @@ int main(int argc, char** argv) {
   }
   int code = 0;
   {
-    Node node(Options("bench-ping", domain));
+    Node node(Node::Options::For("bench-ping", domain));
     std::mutex mutex;
     std::condition_variable cv;
     uint64_t last_echo = 0;

@@ -305,15 +305,27 @@ bool WaitForAcknowledgments(dds::DataWriter* writer, std::chrono::milliseconds t
   return writer->wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
 }
 
-bool RawWriter::WaitForReaders(int n, std::chrono::milliseconds timeout) const {
+int WriterBase::MatchedReaders() const {
+  dds::PublicationMatchedStatus status;
+  writer_->get_publication_matched_status(status);
+  return status.current_count;
+}
+
+bool WriterBase::WaitForReaders(int n, std::chrono::milliseconds timeout) const {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    dds::PublicationMatchedStatus status;
-    writer_->get_publication_matched_status(status);
-    if (status.current_count >= n) return true;
+  while (MatchedReaders() < n) {
     if (std::chrono::steady_clock::now() > deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  return true;
+}
+
+Node::Options Node::Options::For(const std::string& name, int domain) {
+  Options o;
+  o.name = name;
+  o.domain = domain;
+  o.profile_path = ResolveProfilePath("");
+  return o;
 }
 
 }  // namespace pivot::mesh

@@ -121,13 +121,7 @@ TEST(LoopStats, CountsCyclesAndOverruns) {
   EXPECT_GE(s.work_p99_us, 2000.0);
 }
 
-Node::Options TestNodeOptions(const std::string& name) {
-  Node::Options o;
-  o.name = name;
-  o.domain = kDomain;
-  o.profile_path = ResolveProfilePath("");
-  return o;
-}
+Node::Options TestNodeOptions(const std::string& name) { return Node::Options::For(name, kDomain); }
 
 TEST(Node, TypedAndRawReadersSeeTheSameSamples) {
   Node a(TestNodeOptions("writer"));

@@ -62,13 +62,9 @@ bool WaitForAcknowledgments(eprosima::fastdds::dds::DataWriter* writer,
 
 class Node;
 
-/// Typed writer over a generated fastddsgen type. Owned by its Node.
-template <class PubSubT>
-class Writer {
+/// What every writer offers besides Write(). Owned by its Node.
+class WriterBase {
  public:
-  using Msg = typename PubSubT::type;
-  /// Non-blocking for the profiles the project uses (KEEP_LAST); false on a DDS error.
-  bool Write(const Msg& sample) { return writer_->write(const_cast<Msg*>(&sample)); }
   /// Number of matched readers right now.
   int MatchedReaders() const;
   /// Polls until at least `n` readers match or `timeout` passes; true if matched.
@@ -78,10 +74,22 @@ class Writer {
   }
   eprosima::fastdds::dds::DataWriter* dds() const { return writer_; }
 
+ protected:
+  explicit WriterBase(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
+  eprosima::fastdds::dds::DataWriter* writer_;
+};
+
+/// Typed writer over a generated fastddsgen type.
+template <class PubSubT>
+class Writer : public WriterBase {
+ public:
+  using Msg = typename PubSubT::type;
+  /// Non-blocking for the profiles the project uses (KEEP_LAST); false on a DDS error.
+  bool Write(const Msg& sample) { return writer_->write(const_cast<Msg*>(&sample)); }
+
  private:
   friend class Node;
-  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
-  eprosima::fastdds::dds::DataWriter* writer_;
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : WriterBase(w) {}
 };
 
 /// Events a reader reports besides data; all optional. Called on DDS threads.
@@ -180,19 +188,13 @@ class RawReader : public ReaderBase {
   RawSample sample_;
 };
 
-class RawWriter {
+class RawWriter : public WriterBase {
  public:
   bool Write(const RawSample& sample) { return writer_->write(const_cast<RawSample*>(&sample)); }
-  bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
-  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) const {
-    return pivot::mesh::WaitForAcknowledgments(writer_, timeout);
-  }
-  eprosima::fastdds::dds::DataWriter* dds() const { return writer_; }
 
  private:
   friend class Node;
-  explicit RawWriter(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
-  eprosima::fastdds::dds::DataWriter* writer_;
+  explicit RawWriter(eprosima::fastdds::dds::DataWriter* w) : WriterBase(w) {}
 };
 
 class Node {
@@ -204,6 +206,9 @@ class Node {
     std::string participant_profile = "pivot.participant";
     /// Called for every endpoint discovered or lost on the domain, local ones included.
     std::function<void(const DiscoveredEndpoint&)> on_discovery;
+
+    /// Options for `name` on `domain` with the default profile file (tools, benchmarks).
+    static Options For(const std::string& name, int domain);
   };
 
   /// Loads the profile file and creates participant, publisher and subscriber.
@@ -280,22 +285,5 @@ class Node {
   std::vector<std::unique_ptr<ReaderBase>> readers_;
   mutable std::mutex mutex_;
 };
-
-template <class PubSubT>
-int Writer<PubSubT>::MatchedReaders() const {
-  eprosima::fastdds::dds::PublicationMatchedStatus status;
-  writer_->get_publication_matched_status(status);
-  return status.current_count;
-}
-
-template <class PubSubT>
-bool Writer<PubSubT>::WaitForReaders(int n, std::chrono::milliseconds timeout) const {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (MatchedReaders() < n) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
 
 }  // namespace pivot::mesh
