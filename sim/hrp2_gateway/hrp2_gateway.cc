@@ -1,7 +1,8 @@
 // hrp2_gateway: the robot's I/O process. Publishes RobotState (pivot/robot/state) at 200 Hz
 // and, for the simulator, GroundTruth (pivot/sim/ground_truth); takes JointCommand
-// (pivot/robot/command). Backends: Bullet simulation (here); replay and real hardware are
-// the other RobotBackend implementations (sim/robot_backend/README.md).
+// (pivot/robot/command). Backends: Bullet simulation, or replay of a recorded state stream
+// (`--backend replay --replay-file F.mcap`, no ground truth); real hardware would be another
+// RobotBackend implementation (sim/robot_backend/README.md).
 //
 // Clock (DESIGN §2): the state stamps are the mesh clock.
 //   lockstep: publish state k, wait for command k, apply it, step; deterministic, as fast as
@@ -14,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include <condition_variable>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -26,6 +28,7 @@
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/service.h"
 #include "pivot/sim/bullet_backend.h"
+#include "pivot/sim/replay_backend.h"
 
 namespace {
 
@@ -34,7 +37,9 @@ using Clock = std::chrono::steady_clock;
 namespace msg = pivot::robot;
 
 struct GatewayOptions {
+  std::string backend = "bullet";
   std::string mode = "lockstep";
+  pivot::sim::ReplayBackendOptions replay;
   double duration_s = 0.0;  // sim seconds; 0 = until stopped
   pivot::sim::BulletOptions bullet;
 };
@@ -96,9 +101,13 @@ class Hrp2Gateway : public Service {
       throw MeshError("--mode must be lockstep or realtime, not '" + options_.mode + "'");
     }
     std::string why;
-    if (!options_.bullet.IsValid(&why)) throw MeshError("simulator options: " + why);
-    backend_ = std::make_unique<pivot::sim::BulletBackend>(options_.bullet);
-    if (!backend_->Configure(&why)) throw MeshError("Bullet backend: " + why);
+    if (options_.backend == "replay") {
+      backend_ = std::make_unique<pivot::sim::ReplayBackend>(options_.replay);
+    } else {
+      if (!options_.bullet.IsValid(&why)) throw MeshError("simulator options: " + why);
+      backend_ = std::make_unique<pivot::sim::BulletBackend>(options_.bullet);
+    }
+    if (!backend_->Configure(&why)) throw MeshError(std::string(backend_->Name()) + " backend: " + why);
     state_writer_ = &context.node.CreateWriter<msg::RobotStatePubSubType>("pivot/robot/state", profile::kStream);
     truth_writer_ = &context.node.CreateWriter<msg::GroundTruthPubSubType>("pivot/sim/ground_truth", profile::kStream);
     context.node.CreateReader<msg::JointCommandPubSubType>(
@@ -121,16 +130,24 @@ class Hrp2Gateway : public Service {
 
   void OnActivate(ServiceContext&) override {
     std::string why;
-    if (!backend_->Activate(&why)) throw MeshError("Bullet backend: " + why);
+    if (!backend_->Activate(&why)) throw MeshError(std::string(backend_->Name()) + " backend: " + why);
   }
 
   int Run(ServiceContext& context) override {
-    spdlog::info("{} mode, box {} kg at ({}, {}), seed {}", options_.mode, options_.bullet.box.mass,
-                 options_.bullet.box.pose[0], options_.bullet.box.pose[1], options_.bullet.noise.seed);
+    if (options_.backend == "replay") {
+      spdlog::info("{} mode, replaying {} states from {}", options_.mode,
+                   static_cast<pivot::sim::ReplayBackend*>(backend_.get())->size(), options_.replay.file);
+    } else {
+      spdlog::info("{} mode, box {} kg at ({}, {}), seed {}", options_.mode, options_.bullet.box.mass,
+                   options_.bullet.box.pose[0], options_.bullet.box.pose[1], options_.bullet.noise.seed);
+    }
     return options_.mode == "lockstep" ? RunLockstep(context) : RunRealtime(context);
   }
 
   void OnDeactivate(ServiceContext&) override {
+    // The last state and truth must reach their readers (recorder, controller) before exit.
+    state_writer_->WaitForAcknowledgments(std::chrono::seconds(2));
+    truth_writer_->WaitForAcknowledgments(std::chrono::seconds(2));
     std::string why;
     backend_->Deactivate(&why);
   }
@@ -227,7 +244,7 @@ class Hrp2Gateway : public Service {
   }
 
   GatewayOptions options_;
-  std::unique_ptr<pivot::sim::BulletBackend> backend_;
+  std::unique_ptr<pivot::sim::RobotBackend> backend_;
   Writer<msg::RobotStatePubSubType>* state_writer_ = nullptr;
   Writer<msg::GroundTruthPubSubType>* truth_writer_ = nullptr;
   std::mutex mutex_;
@@ -249,11 +266,13 @@ int main(int argc, char** argv) {
   CLI::App app{"hrp2_gateway: HRP-2 robot I/O over DDS (Bullet simulation backend)"};
   CommonOptions common;
   GatewayOptions options;
-  std::string backend = "bullet";
   auto& b = options.bullet;
   AddCommonOptions(app, &common);
-  app.add_option("--backend", backend, "bullet (replay and hardware: see sim/robot_backend/README.md)")
-      ->check(CLI::IsMember({"bullet"}));
+  app.add_option("--backend", options.backend,
+                 "bullet (simulation) or replay (a recorded state stream; hardware: see sim/robot_backend/README.md)")
+      ->check(CLI::IsMember({"bullet", "replay"}));
+  app.add_option("--replay-file", options.replay.file, "MCAP recording to replay (--backend replay)");
+  app.add_flag("--replay-loop", options.replay.loop, "replay: start again after the last state");
   app.add_option("--mode", options.mode, "lockstep (default) or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", options.duration_s, "stop after this much sim time, s (0 = run until stopped)");
   app.add_option("--urdf", b.urdf_path, "robot model (default sim/models/hrp2.urdf)");
@@ -268,6 +287,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-box", no_box, "simulate the robot alone");
   CLI11_PARSE(app, argc, argv);
   b.box.enabled = !no_box;
+  if (options.backend == "replay" && options.replay.file.empty()) {
+    std::fprintf(stderr, "--backend replay needs --replay-file FILE.mcap\n");
+    return 1;
+  }
   Hrp2Gateway gateway(options);
   return RunService(gateway, common, "hrp2_gateway");
 }
