@@ -17,6 +17,7 @@
 
 #include "codec_test_typesPubSubTypes.h"
 #include "operator_apiPubSubTypes.h"
+#include "test_registries.h"
 #include "pivot/idl_codec/idl_codec.h"
 #include "robotPubSubTypes.h"
 #if __has_include("healthPubSubTypes.h")
@@ -88,20 +89,8 @@ const std::vector<Generated>& TestGenerated() {
   return list;
 }
 
-const TypeRegistry& Project() {
-  static const TypeRegistry reg = TypeRegistry::FromProjectIdl();
-  return reg;
-}
-
-const TypeRegistry& TestTypes() {
-  static const TypeRegistry reg = [] {
-    std::ifstream in(PIVOT_CODEC_TEST_IDL);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return TypeRegistry::FromSources({{"codec_test_types.idl", ss.str()}});
-  }();
-  return reg;
-}
+using test_support::Project;
+using test_support::TestTypes;
 
 // Serializes a generated object through its PubSubType, as a DataWriter would.
 Bytes SerializeGenerated(TopicDataType& ps, void* data) {

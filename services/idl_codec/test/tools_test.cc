@@ -6,6 +6,7 @@
 #include <functional>
 #include <sstream>
 
+#include "test_registries.h"
 #include "pivot/idl_codec/idl_codec.h"
 
 namespace pivot::idl_codec {
@@ -14,20 +15,8 @@ namespace {
 using Json = nlohmann::json;
 using Bytes = std::vector<uint8_t>;
 
-const TypeRegistry& Project() {
-  static const TypeRegistry reg = TypeRegistry::FromProjectIdl();
-  return reg;
-}
-
-const TypeRegistry& TestTypes() {
-  static const TypeRegistry reg = [] {
-    std::ifstream in(PIVOT_CODEC_TEST_IDL);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return TypeRegistry::FromSources({{"codec_test_types.idl", ss.str()}});
-  }();
-  return reg;
-}
+using test_support::Project;
+using test_support::TestTypes;
 
 // A deterministic, non-trivial sample: every leaf gets a value derived from a counter.
 Json Fill(const Type& type, int* counter) {
