@@ -14,9 +14,7 @@
 
 namespace {
 // Counted by pivot_allocation_counter, which replaces the global operator new.
-struct AllocationCounter {
-  long load() const { return pivot::testing::AllocationCount(); }
-} g_allocations;
+const pivot::testing::AllocationCounter g_allocations;
 }  // namespace
 
 namespace pivot::control {

@@ -8,4 +8,9 @@ namespace pivot::testing {
 /// Number of operator new calls (all forms) in this process so far.
 long AllocationCount();
 
+/// The count as an object, for tests written against an atomic counter (`x.load()`).
+struct AllocationCounter {
+  long load() const { return AllocationCount(); }
+};
+
 }  // namespace pivot::testing
