@@ -67,6 +67,11 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(step_trigger_distance, "step_trigger_distance");
   if (!(std::isfinite(grasp_settle_time) && grasp_settle_time >= 0.0))
     err << "ControllerOptions.grasp_settle_time must be >= 0; ";
+  if (!(std::isfinite(box_mass) && box_mass >= 0.0)) err << "ControllerOptions.box_mass must be >= 0; ";
+  if (!(std::isfinite(vertical_load_gain) && vertical_load_gain >= 0.0))
+    err << "ControllerOptions.vertical_load_gain must be >= 0; ";
+  pos(max_vertical_offset, "max_vertical_offset");
+  pos(max_vertical_rate, "max_vertical_rate");
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
     err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
   if (!(std::isfinite(max_input_gap) && max_input_gap >= 0.0))
@@ -232,6 +237,39 @@ void PivotController::Reset() {
   step_segment_ = auto_step_after_ = -1;
   steps_done_ = 0;
   settled_ = force_low_ = balance_bad_ = 0.0;
+  vertical_offset_ = 0.0;
+}
+
+double PivotController::DesiredVerticalLoad(double t) const {
+  const auto& segs = trajectory_.segments();
+  const int idx = trajectory_.SegmentIndexAt(t);
+  if (idx < 0) return 0.0;
+  const auto& seg = segs[static_cast<std::size_t>(idx)];
+  if (seg.step.type == StepType::kStep) return 0.0;
+  const BoxPose3 b = trajectory_.PoseAt(t);
+  const Eigen::Vector3d up = b.rotation.col(2);
+  const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
+  // Standing on the vertex needs the moment balance; resting flat needs nothing. Blend over
+  // the first degree of tilt (the floor still carries the box through its edge there).
+  const double on_vertex = std::clamp(tilt / (M_PI / 180.0), 0.0, 1.0);
+  if (on_vertex <= 0.0) return 0.0;
+  const Eigen::Vector3d com = b * Eigen::Vector3d(0.0, 0.0, 0.5 * box_.dz());
+  const Eigen::Vector3d grasp = b * (0.5 * (grasp_r_box_ + grasp_l_box_));
+  const Eigen::Vector2d to_com = (com - seg.pivot_world).head<2>();
+  const double r_c = to_com.norm();
+  if (r_c < 1e-6) return 0.0;
+  const double r_g = (grasp - seg.pivot_world).head<2>().dot(to_com / r_c);
+  if (r_g < 1e-3) return 0.0;
+  const double weight = options_.box_mass * options_.gravity;
+  return on_vertex * options_.vertical_load_share * std::clamp(weight * r_c / r_g, 0.0, weight);
+}
+
+void PivotController::UpdateVerticalOffset(double measured_load, double desired_load) {
+  const ControllerOptions& o = options_;
+  const double rate = std::clamp(-o.vertical_load_gain * (measured_load - desired_load),
+                                 -o.max_vertical_rate, o.max_vertical_rate);
+  vertical_offset_ = std::clamp(vertical_offset_ + rate * o.dt, -o.max_vertical_offset,
+                                o.max_vertical_offset);
 }
 
 void PivotController::Fault(const char* why, ControllerOutputs* out) {
@@ -243,9 +281,10 @@ void PivotController::Fault(const char* why, ControllerOutputs* out) {
 void PivotController::BoxGrasps(const BoxPose3& box, double press_right, double press_left) {
   const Eigen::Vector3d n_r = box.rotation * Eigen::Vector3d::UnitY();
   const Eigen::Vector3d n_l = -n_r;
-  targets_.right_hand.translation() = box * grasp_r_box_ + press_right * n_r;
+  const Eigen::Vector3d lift = vertical_offset_ * Eigen::Vector3d::UnitZ();
+  targets_.right_hand.translation() = box * grasp_r_box_ + press_right * n_r + lift;
   targets_.right_hand.linear() = box.rotation * hand_r_box_;
-  targets_.left_hand.translation() = box * grasp_l_box_ + press_left * n_l;
+  targets_.left_hand.translation() = box * grasp_l_box_ + press_left * n_l + lift;
   targets_.left_hand.linear() = box.rotation * hand_l_box_;
 }
 
@@ -335,6 +374,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
   hands[1].force = -F_l;
   const StaticBalanceResult sb =
       ComputeStaticBalancePoint(meas_.com, model_.total_mass(), hands, 2, o.gravity);
+  const double vertical_load = finite ? hands[0].force.z() + hands[1].force.z() : 0.0;
+  double vertical_load_desired = 0.0;
 
   if (phase_ != Phase::kFault) {
     t_phase_ += dt;
@@ -345,6 +386,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           start_requested_ = false;
           phase_ = Phase::kApproach;
           t_phase_ = 0.0;
+          vertical_offset_ = 0.0;
           approach_r0_ = ik_.FramePose(ik_.right_hand_frame());
           approach_l0_ = ik_.FramePose(ik_.left_hand_frame());
           message_ = "";
@@ -368,6 +410,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         // The left hand closes the gap in 0.3 s, position-controlled; the right runs eq. (2).
         const double s = MinJerk(t_phase_ / 0.3);
         const double left = (1.0 - s) * -o.approach_gap + s * o.left_press_depth;
+        if (f_r > o.min_manipulation_force && f_l > o.min_manipulation_force)
+          UpdateVerticalOffset(vertical_load, 0.0);
         BoxGrasps(trajectory_.PoseAt(0.0), impedance_.Step(f_r), left);
         const bool ok = std::abs(f_r - o.impedance.desired_force) < o.grasp_force_tolerance &&
                         std::abs(f_l - o.impedance.desired_force) < o.grasp_force_tolerance;
@@ -413,6 +457,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           }
         }
         seq_t_ = t_next;
+        vertical_load_desired = DesiredVerticalLoad(seq_t_);
+        UpdateVerticalOffset(vertical_load, vertical_load_desired);
         BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
         if (phase_ == Phase::kFault) break;
         force_low_ = (f_r < o.min_manipulation_force || f_l < o.min_manipulation_force)
@@ -435,6 +481,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         targets_.right_foot = st.right_foot;
         targets_.left_foot = st.left_foot;
         targets_.heading = st.heading;
+        vertical_load_desired = DesiredVerticalLoad(seq_t_);
+        UpdateVerticalOffset(vertical_load, vertical_load_desired);
         BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
         if (st.phase == StepPhase::kFailed) {
           Fault("step: CoM did not reach the support foot (liftoff refused)", out);
@@ -509,6 +557,9 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
   out->steps_done = steps_done_;
   out->step_phase = stepper_.phase();
   out->right_force = f_r;
+  out->vertical_load = vertical_load;
+  out->vertical_load_desired = vertical_load_desired;
+  out->vertical_offset = vertical_offset_;
   out->left_force = f_l;
   out->impedance_position = impedance_.position();
   out->p_s = sb.p_s;

@@ -51,7 +51,21 @@ struct ControllerOptions {
   double grasp_height = 0.62;    // contact height above the box bottom [m] (paper §5)
   double approach_duration = 1.0;  // [s] hands from where they are to the pre-grasp poses
   double approach_gap = 0.03;      // pre-grasp distance off each face [m]
-  double left_press_depth = 0.0;   // left hand position target into its face [m]
+  double left_press_depth = 0.005; // left hand position target into its face [m]: the pad
+                                   // compression at f_xd, so both hands squeeze without the
+                                   // box having to slide against floor friction
+  // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
+  // floor are over-constrained: a fraction of a millimetre of vertical hand error lifts the box
+  // off the floor or drives it into it, and the pads slip. Both hand targets therefore share a
+  // vertical offset driven by the measured vertical load the hands carry, towards the load the
+  // plan needs (0 while the box rests flat; while it stands on its vertex, the weight share of
+  // a moment balance about the vertex). The offset is common-mode, so the incline itself stays
+  // position-controlled.
+  double box_mass = 3.0;            // nominal object mass [kg] (plan / estimator feed-forward)
+  double vertical_load_gain = 5e-4; // offset rate per newton of load error [m/(N s)]; 0 = off
+  double vertical_load_share = 1.0;   // fraction of the moment-balance load asked of the hands
+  double max_vertical_offset = 0.03;  // |offset| bound [m]
+  double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
   double grasp_force_tolerance = 3.0;  // |f - f_xd| for the grasp to count as settled [N]
   double grasp_settle_time = 0.1;      // settled this long before manipulating [s]
   double grasp_timeout = 3.0;          // [s] after the approach, else fault
@@ -107,6 +121,9 @@ struct ControllerOutputs {
   double right_force = 0.0;
   double left_force = 0.0;
   double impedance_position = 0.0;  // x_H [m]
+  double vertical_load = 0.0;       // upward force the hands exert on the box (measured) [N]
+  double vertical_load_desired = 0.0;  // what the plan needs now [N]
+  double vertical_offset = 0.0;     // common vertical offset of both hand targets [m]
   // Balance.
   Eigen::Vector2d p_s = Eigen::Vector2d::Zero();          // static balancing point (measured)
   Eigen::Vector2d p_s_desired = Eigen::Vector2d::Zero();  // support polygon centre
@@ -164,6 +181,9 @@ class PivotController {
  private:
   void Fault(const char* why, ControllerOutputs* out);
   void BoxGrasps(const pivot_geometry::BoxPose3& box, double press_right, double press_left);
+  // Desired upward hand load on the box at sequence time t (see ControllerOptions::box_mass).
+  double DesiredVerticalLoad(double t) const;
+  void UpdateVerticalOffset(double measured_load, double desired_load);
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
 
@@ -192,6 +212,7 @@ class PivotController {
   bool start_requested_ = false;
   const char* message_ = "";
   double t_phase_ = 0.0;
+  double vertical_offset_ = 0.0;
   double last_t_ = 0.0;
   double seq_t_ = 0.0;
   int step_segment_ = -1;   // segment whose step is running / done

@@ -1,0 +1,120 @@
+// closed_loop_run: the pivoting loop against the Bullet simulation in one process (no DDS).
+// For tuning and for the physics closed-loop benchmark: prints the phase, forces, balance and
+// the true box pose against the plan every --print seconds, and a final line.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "pivot/control_loop/control_loop.h"
+#include "pivot/robot_model/model.h"
+#include "pivot/sim/bullet_backend.h"
+
+namespace {
+double Yaw(const pivot::sim::Quat& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("pivoting loop vs Bullet, in one process");
+  double seconds = 25.0, print = 0.25, step_distance = 0.05;
+  int steps_after = 1;
+  pivot::sim::BulletOptions bullet;
+  pivot::control_loop::ControlLoopOptions options;
+  app.add_option("--seconds", seconds, "sim seconds");
+  app.add_option("--print", print, "print period, s");
+  app.add_option("--steps-after", steps_after, "step pairs after Table 2");
+  app.add_option("--step-distance", step_distance, "m");
+  app.add_option("--force-std", bullet.noise.force_std, "N");
+  app.add_option("--box-x", bullet.box.pose[0], "m");
+  app.add_option("--box-mass", bullet.box.mass, "kg");
+  app.add_option("--box-friction", bullet.box.friction, "");
+  app.add_option("--pad-stiffness", bullet.pad_stiffness, "N/m");
+  app.add_option("--pad-damping", bullet.pad_damping, "N s/m");
+  app.add_option("--pad-friction", bullet.pad_friction, "");
+  app.add_option("--left-press", options.controller.left_press_depth, "m");
+  app.add_option("--load-share", options.controller.vertical_load_share, "");
+  app.add_option("--load-gain", options.controller.vertical_load_gain, "m/(N s)");
+  app.add_option("--iters", bullet.solver_iterations, "");
+  CLI11_PARSE(app, argc, argv);
+
+  const auto model = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
+  pivot::sim::BulletBackend sim(bullet);
+  std::string why;
+  if (!sim.Configure(&why) || !sim.Activate(&why)) {
+    std::fprintf(stderr, "bullet: %s\n", why.c_str());
+    return 1;
+  }
+  pivot::control_loop::ControlLoop loop(model, options);
+  const int f_rpad = sim.FrameIndex("r_hand_contact"), f_lpad = sim.FrameIndex("l_hand_contact");
+  auto to_iso = [](const pivot::sim::Pose& p) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+    t.linear() = Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z).toRotationMatrix();
+    return t;
+  };
+  auto steps = pivot::pivot_geometry::PaperTable2Sequence();
+  for (int i = 0; i < steps_after; ++i)
+    steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0));
+  const auto& bs = bullet.box.size;
+  pivot::pivot_geometry::BoxGeometry box(bs[0], bs[1], bs[2]);
+  if (!loop.LoadPlan(box, {bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, steps, &why)) {
+    std::fprintf(stderr, "plan: %s\n", why.c_str());
+    return 1;
+  }
+  loop.Start();
+  pivot::sim::RobotSample sample;
+  pivot::sim::TruthSample truth;
+  pivot::sim::JointTargets targets;
+  pivot::control_loop::LoopStatus st;
+  const int n = static_cast<int>(std::lround(seconds / pivot::sim::kControlPeriod));
+  const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
+  double max_ps = 0.0, min_force = 1e9;
+  const auto w0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < n; ++k) {
+    sim.Read(&sample);
+    loop.Step(sample, &targets, &st);
+    sim.Write(targets);
+    sim.Truth(&truth);
+    const auto& o = st.out;
+    if (o.phase == pivot::control::Phase::kManipulate) {
+      max_ps = std::max(max_ps, (o.p_s - o.p_s_desired).norm());
+      min_force = std::min(min_force, std::min(o.right_force, o.left_force));
+    }
+    if (k % every == 0 || o.phase == pivot::control::Phase::kFault) {
+      const auto& b = truth.box;
+      const auto planned = o.box_planned.ToIsometry();
+      std::printf(
+          "t %6.2f %-10s seg %2d Fr %6.2f Fl %6.2f xH %6.3f ps_err %6.4f waist %6.3f box %7.4f %7.4f "
+          "%6.2fdeg z %6.4f tilt %5.2f nc %d plan %7.4f %7.4f hand %5.3f %5.3f fell %d rej %llu %s\n",
+          sample.stamp, pivot::control::PhaseName(o.phase), o.segment_index, o.right_force,
+          o.left_force, o.impedance_position, (o.p_s - o.p_s_desired).norm(), o.waist_shift.x(),
+          b.position.x, b.position.y, Yaw(b.orientation) * 180 / M_PI, b.position.z,
+          2.0 * std::asin(std::min(1.0, std::hypot(b.orientation.x, b.orientation.y))) * 180 / M_PI,
+          truth.num_box_floor_contacts,
+          planned.translation().x(), planned.translation().y(), o.right_hand_error,
+          o.left_hand_error, truth.fell, static_cast<unsigned long long>(sample.command_rejects),
+          o.message);
+      const Eigen::Isometry3d bx = to_iso(b);
+      const Eigen::Vector3d pr = bx.inverse() * to_iso(sim.FramePose(f_rpad)).translation();
+      const Eigen::Vector3d pl = bx.inverse() * to_iso(sim.FramePose(f_lpad)).translation();
+      const double tr = std::sqrt(std::max(0.0, st.wrench_right_avg.head<3>().squaredNorm() - o.right_force * o.right_force));
+      const double tl = std::sqrt(std::max(0.0, st.wrench_left_avg.head<3>().squaredNorm() - o.left_force * o.left_force));
+      std::printf("      pads in box: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f  tangential R %5.1f L %5.1f  load %5.1f want %5.1f dz %6.4f\n", pr.x(), pr.y(), pr.z(),
+                  pl.x(), pl.y(), pl.z(), tr, tl, o.vertical_load, o.vertical_load_desired, o.vertical_offset);
+      if (o.phase == pivot::control::Phase::kFault) break;
+    }
+    if (o.phase == pivot::control::Phase::kDone) break;
+    sim.Advance();
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  std::printf("final box %.4f %.4f %.2fdeg planned_final %.4f %.4f max_ps_err %.4f min_force %.2f fell %d "
+              "steps %d rtf %.2f\n",
+              truth.box.position.x, truth.box.position.y, Yaw(truth.box.orientation) * 180 / M_PI,
+              loop.controller().trajectory().segments().back().end_pose.translation.x(),
+              loop.controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
+              min_force, truth.fell, st.out.steps_done, sample.stamp / wall);
+  return 0;
+}
