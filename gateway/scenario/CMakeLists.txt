@@ -1,0 +1,15 @@
+# pivot_scenario: scenario files (DESIGN §7), the run summary computed from a recording, and the
+# check of a scenario's expectations. Plain C++: no DDS entities (the generated types only decode
+# recorded payloads).
+add_library(pivot_scenario STATIC
+  src/scenario.cc
+  src/summary.cc
+  src/expectations.cc)
+target_include_directories(pivot_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pivot_scenario
+  PUBLIC pivot_pivot_geometry nlohmann_json::nlohmann_json
+  PRIVATE pivot_idl pivot_mcap pivot_robot_model pivot_control yaml-cpp Eigen3::Eigen)
+pivot_strict(pivot_scenario)
+
+pivot_test(scenario_parse_test SOURCES test/parse_test.cc
+  LIBS pivot_scenario LABELS scenario TIMEOUT 60)
