@@ -1,0 +1,31 @@
+# pivot_estimator: the DDS process around estimator/estimation (DESIGN §6).
+# pivot_estimator_core: plain-C++ adapter, step joiner and pipeline (no DDS types);
+# pivot_estimator_idl: IDL <-> plain conversions; pivot_estimator: the executable.
+add_library(pivot_estimator_core STATIC
+  src/sample_adapter.cc
+  src/step_joiner.cc
+  src/pipeline.cc)
+target_include_directories(pivot_estimator_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(pivot_estimator_core PUBLIC pivot_estimation pivot_robot_model)
+pivot_strict(pivot_estimator_core)
+
+add_library(pivot_estimator_idl STATIC src/idl_conversions.cc)
+target_link_libraries(pivot_estimator_idl PUBLIC pivot_estimator_core pivot_idl)
+pivot_strict(pivot_estimator_idl)
+
+add_executable(pivot_estimator src/pivot_estimator_main.cc)
+target_link_libraries(pivot_estimator PRIVATE pivot_estimator_idl pivot_mesh)
+pivot_strict(pivot_estimator)
+
+# Synthetic pivot runs through the robot's kinematics (unit tests, tests/estimator_process).
+add_library(pivot_estimator_synth STATIC test/synthetic_run.cc)
+target_include_directories(pivot_estimator_synth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/test>)
+target_link_libraries(pivot_estimator_synth PUBLIC pivot_estimator_core pivot_pivot_geometry)
+pivot_strict(pivot_estimator_synth)
+
+pivot_test(pivot_estimator_unit_test
+  SOURCES test/sample_adapter_test.cc test/pipeline_test.cc
+  LIBS pivot_estimator_core pivot_estimator_synth
+  LABELS unit TIMEOUT 120)
