@@ -13,3 +13,6 @@ pivot_strict(pivot_scenario)
 
 pivot_test(scenario_parse_test SOURCES test/parse_test.cc
   LIBS pivot_scenario LABELS scenario TIMEOUT 60)
+pivot_test(scenario_summary_test SOURCES test/summary_test.cc
+  LIBS pivot_scenario pivot_idl pivot_mcap pivot_robot_model pivot_control Eigen3::Eigen
+  LABELS scenario TIMEOUT 60)
