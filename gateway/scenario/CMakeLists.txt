@@ -16,3 +16,14 @@ pivot_test(scenario_parse_test SOURCES test/parse_test.cc
 pivot_test(scenario_summary_test SOURCES test/summary_test.cc
   LIBS pivot_scenario pivot_idl pivot_mcap pivot_robot_model pivot_control Eigen3::Eigen
   LABELS scenario TIMEOUT 60)
+
+# Tool: score an existing recording against a scenario file (no processes started).
+add_executable(scenario_summary tools/scenario_summary.cc)
+target_link_libraries(scenario_summary PRIVATE pivot_scenario CLI11::CLI11)
+pivot_strict(scenario_summary)
+
+# Benchmark (not a CTest test): build/bin/bench_scenario_summary
+add_executable(bench_scenario_summary bench/bench_scenario_summary.cc)
+target_link_libraries(bench_scenario_summary PRIVATE pivot_scenario pivot_idl pivot_mcap
+  pivot_robot_model Eigen3::Eigen benchmark::benchmark)
+pivot_strict(bench_scenario_summary)
