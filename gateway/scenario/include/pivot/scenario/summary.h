@@ -28,7 +28,8 @@
 //   box.displacement                  final - initial;  box.planned_displacement: planned - initial
 //   box.error_vs_plan                 final - planned_final (yaw wrapped); box.error_vs_plan_xy_m its xy norm
 //   goals[]                           goal_id, status ("SUCCEEDED", ...), reason, target [x, y, yaw],
-//                                     error_m, error_yaw_rad (truth at the goal's last state), steps_done
+//                                     error_m (xy distance), error_yaw_rad (|wrapped yaw difference|),
+//                                     both of the truth box at the goal's last state; steps_done
 //   goals_total, goals_succeeded
 //   contact_force.{right,left}        from ControlStatus.normal_force_* (20-sample mean squeeze):
 //     first_contact_s                 first time > 2 N
