@@ -359,6 +359,36 @@ TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
   EXPECT_THROW(ComputeSummary(spec, TempPath("missing.mcap"), RunInfo{}), std::runtime_error);
 }
 
+TEST(Summary, NonFiniteValuesAreSkippedOrNull) {
+  const Fixture fx;
+  const std::string path = TempPath("nan.mcap");
+  Options opt;
+  opt.nan_values = true;
+  WriteRecording(fx, path, opt);
+  const ScenarioSpec spec = ParseScenario("{}", "nan.yaml");
+  const json s = ComputeSummary(spec, path, RunInfo{});
+  const json& r = s["contact_force"]["right"];
+  // NaN is out of the band: the hold from k = 80 breaks at 100 (0.1 s), the one from 105 at 130
+  // (0.125 s); the one from 131 lasts to the dip at 180 (0.245 s).
+  EXPECT_NEAR(r["settle_time_s"].get<double>(), 81 * kDt, 1e-9);
+  double sum = 0.0;
+  int n = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    if (PhaseAt(k) != pivot::control::PHASE_MANIPULATE || k == 130) continue;
+    sum += ForceRight(k);
+    ++n;
+  }
+  EXPECT_NEAR(r["mean_manip_n"].get<double>(), sum / n, 1e-9);
+  EXPECT_DOUBLE_EQ(r["min_manip_n"].get<double>(), 15.0);
+  EXPECT_NEAR(s["balance"]["max_ps_error_m"].get<double>(), 0.005, 1e-12);
+  EXPECT_NEAR(s["balance"]["mean_ps_error_m"].get<double>(), (148 * 0.001 + 0.005) / 149, 1e-12);
+  EXPECT_TRUE(s["box"]["final"][0].is_null());
+  EXPECT_TRUE(s["box"]["displacement"][0].is_null());
+  EXPECT_FALSE(s["box"]["final"][1].is_null());
+  EXPECT_NO_THROW(json::parse(s.dump()));
+  std::remove(path.c_str());
+}
+
 TEST(Summary, EmptyRecordingGivesNullsNotErrors) {
   const std::string path = TempPath("empty.mcap");
   {

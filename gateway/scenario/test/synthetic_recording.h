@@ -128,6 +128,9 @@ struct Options {
   bool estimator = true;
   bool goals = true;
   bool fault_at_end = false;
+  // Non-finite values: right force NaN at k = 100..104 and 130, p_s NaN at 140, the last truth
+  // box position NaN.
+  bool nan_values = false;
   // Steps to write; beyond kSteps the profiles repeat (for the benchmark's long recordings).
   int steps = kSteps;
 };
@@ -205,7 +208,7 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     g.base().position().z(fx.q0[2]);
     g.base().orientation().w(1.0);
     const Eigen::Vector3d bp = fx.BoxPos(k);
-    g.box().position().x(bp.x());
+    g.box().position().x(opt.nan_values && step == n - 1 ? std::nan("") : bp.x());
     g.box().position().y(bp.y());
     g.box().position().z(bp.z());
     const Eigen::Quaterniond bq(Eigen::AngleAxisd(BoxYaw(k), Eigen::Vector3d::UnitZ()));
@@ -225,7 +228,8 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     st.stamp(kStamp0 + kDt * step);
     st.phase(opt.fault_at_end && k >= 390 ? pivot::control::PHASE_FAULT : PhaseAt(k));
     st.message(opt.fault_at_end && k >= 390 ? "force lost on the right hand" : "");
-    st.normal_force_right(ForceRight(k));
+    st.normal_force_right(opt.nan_values && ((k >= 100 && k < 105) || k == 130) ? std::nan("")
+                                                                                 : ForceRight(k));
     st.normal_force_left(ForceLeft(k));
     const bool manip = PhaseAt(k) == pivot::control::PHASE_MANIPULATE;
     st.p_s_desired({0.02, 0.0});
@@ -236,6 +240,7 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
       st.p_s({0.3, 0.3});          // ignored outside manipulation
       st.waist_shift({0.5, 0.0, 0.0});
     }
+    if (opt.nan_values && k == 140) st.p_s({std::nan(""), 0.0});
     st.steps_done(k >= 320 ? 1 : 0);
     st.steps_planned(1);
     st.box_planned_position({PlannedX(k), 0.0, 0.0});
