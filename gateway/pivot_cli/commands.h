@@ -33,5 +33,6 @@ void AddRecordCommand(CLI::App& app, CliContext& context);
 void AddReplayCommand(CLI::App& app, CliContext& context);
 void AddBagCommand(CLI::App& app, CliContext& context);
 void AddPlotCommands(CLI::App& app, CliContext& context);
+void AddScenarioCommand(CLI::App& app, CliContext& context);
 
 }  // namespace pivot::cli

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   pivot::cli::AddReplayCommand(app, context);
   pivot::cli::AddBagCommand(app, context);
   pivot::cli::AddPlotCommands(app, context);
+  pivot::cli::AddScenarioCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

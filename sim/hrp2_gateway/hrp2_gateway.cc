@@ -29,6 +29,7 @@
 #include "pivot/mesh/service.h"
 #include "pivot/sim/bullet_backend.h"
 #include "pivot/sim/replay_backend.h"
+#include "pivot/sim/robot_msgs.h"
 
 namespace {
 
@@ -44,53 +45,7 @@ struct GatewayOptions {
   pivot::sim::BulletOptions bullet;
 };
 
-void ToIdl(const pivot::sim::Vec3& v, msg::Vector3* out) {
-  out->x(v.x);
-  out->y(v.y);
-  out->z(v.z);
-}
-void ToIdl(const pivot::sim::Quat& q, msg::Quaternion* out) {
-  out->w(q.w);
-  out->x(q.x);
-  out->y(q.y);
-  out->z(q.z);
-}
-void ToIdl(const pivot::sim::Pose& p, msg::Pose3D* out) {
-  ToIdl(p.position, &out->position());
-  ToIdl(p.orientation, &out->orientation());
-}
-
-void ToIdl(const pivot::sim::RobotSample& s, msg::RobotState* out) {
-  out->step(s.step);
-  out->stamp(s.stamp);
-  for (int i = 0; i < pivot::sim::kNumJoints; ++i) {
-    out->q()[i] = s.q[i];
-    out->dq()[i] = s.dq[i];
-    out->tau()[i] = s.tau[i];
-  }
-  for (int i = 0; i < pivot::sim::kNumFtSensors; ++i) {
-    ToIdl(s.ft[i].force, &out->ft()[i].force());
-    ToIdl(s.ft[i].torque, &out->ft()[i].torque());
-  }
-  ToIdl(s.imu_orientation, &out->imu().orientation());
-  ToIdl(s.imu_gyro, &out->imu().angular_velocity());
-  ToIdl(s.imu_accel, &out->imu().linear_acceleration());
-  out->command_rejects(s.command_rejects);
-  out->holding(s.holding);
-}
-
-void ToIdl(const pivot::sim::TruthSample& t, msg::GroundTruth* out) {
-  out->step(t.step);
-  out->stamp(t.stamp);
-  ToIdl(t.base, &out->base());
-  ToIdl(t.box, &out->box());
-  ToIdl(t.com, &out->com());
-  out->box_mass(t.box_mass);
-  ToIdl(t.box_com, &out->box_com());
-  out->box_floor_contacts().resize(static_cast<size_t>(t.num_box_floor_contacts));
-  for (int i = 0; i < t.num_box_floor_contacts; ++i) ToIdl(t.box_floor_contacts[i], &out->box_floor_contacts()[i]);
-  out->fell(t.fell);
-}
+using pivot::sim::ToIdl;
 
 class Hrp2Gateway : public Service {
  public:
@@ -278,10 +233,10 @@ int main(int argc, char** argv) {
   app.add_option("--urdf", b.urdf_path, "robot model (default sim/models/hrp2.urdf)");
   app.add_option("--seed", b.noise.seed, "sensor noise seed");
   app.add_option("--force-noise", b.noise.force_std, "F/T force noise std, N");
-  app.add_option("--box-size", b.box.size, "box edge lengths x y z, m")->expected(3);
+  app.add_option("--box-size", b.box.size, "box edge lengths x y z, m");
   app.add_option("--box-mass", b.box.mass, "box mass, kg");
-  app.add_option("--box-pose", b.box.pose, "box footprint centre x y and yaw (m, m, rad)")->expected(3);
-  app.add_option("--box-com", b.box.com_offset, "box CoM offset from its centre, m")->expected(3);
+  app.add_option("--box-pose", b.box.pose, "box footprint centre x y and yaw (m, m, rad)");
+  app.add_option("--box-com", b.box.com_offset, "box CoM offset from its centre, m");
   app.add_option("--box-friction", b.box.friction, "box-floor friction coefficient");
   bool no_box = false;
   app.add_flag("--no-box", no_box, "simulate the robot alone");

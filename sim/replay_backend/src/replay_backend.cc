@@ -8,32 +8,10 @@
 
 #include "pivot/mcap/reader.h"
 #include "pivot/robot_model/model.h"
+#include "pivot/sim/robot_msgs.h"
 
 namespace pivot {
 namespace sim {
-namespace {
-
-Vec3 FromIdl(const pivot::robot::Vector3& v) { return {v.x(), v.y(), v.z()}; }
-Quat FromIdl(const pivot::robot::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-
-void FromIdl(const pivot::robot::RobotState& s, RobotSample* out) {
-  out->step = s.step();
-  out->stamp = s.stamp();
-  for (int i = 0; i < kNumJoints; ++i) {
-    out->q[i] = s.q()[i];
-    out->dq[i] = s.dq()[i];
-    out->tau[i] = s.tau()[i];
-  }
-  for (int i = 0; i < kNumFtSensors; ++i) {
-    out->ft[i].force = FromIdl(s.ft()[i].force());
-    out->ft[i].torque = FromIdl(s.ft()[i].torque());
-  }
-  out->imu_orientation = FromIdl(s.imu().orientation());
-  out->imu_gyro = FromIdl(s.imu().angular_velocity());
-  out->imu_accel = FromIdl(s.imu().linear_acceleration());
-}
-
-}  // namespace
 
 bool ReplayBackendOptions::IsValid(std::string* why) const {
   if (file.empty()) {

@@ -1,0 +1,33 @@
+# The paper's experiment (§5, Table 2): the 0.2 x 0.35 x 1.2 m, 3 kg box grasped at 0.62 m with
+# 25 N, six primitives about the near vertices, then one 50 mm step per foot.
+name: paper-table2
+box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5, com_offset: [0, 0, 0]}
+grasp: {height: 0.62, force: 25.0}
+impedance: {mass: 10.0, damping: 300.0}
+sequence:
+  - {type: incline, axis: [3, -1, 0], angle_deg: 5, duration: 1, vertex: near_right}
+  - {type: rotate, axis: [0, 0, 1], angle_deg: -15, duration: 3, vertex: near_right}
+  - {type: incline, axis: [3, -1, 0], angle_deg: -5, duration: 1, vertex: near_right}
+  - {type: incline, axis: [3, 1, 0], angle_deg: -5, duration: 1, vertex: near_left}
+  - {type: rotate, axis: [0, 0, 1], angle_deg: 15, duration: 3, vertex: near_left}
+  - {type: incline, axis: [3, 1, 0], angle_deg: 5, duration: 1, vertex: near_left}
+  - {type: step, distance: 0.05}
+mode: lockstep
+time_limit: 40
+noise: {force_std: 0.5}
+expect:
+  fell: false
+  box.error_vs_plan[0]: {abs_max: 0.01}
+  box.displacement[0]: {min: 0.06}
+  box.error_vs_plan[1]: {abs_max: 0.01}
+  box.final[2]: {abs_max: 0.01745}
+  contact_force.right.settle_time_s: {max: 1.0}
+  contact_force.left.settle_time_s: {max: 1.0}
+  contact_force.right.min_manip_n: {min: 10}
+  contact_force.left.min_manip_n: {min: 10}
+  contact_force.right.recover_time_s: {max: 1.0}
+  contact_force.left.recover_time_s: {max: 1.0}
+  balance.max_ps_error_m: {max: 0.01}
+  stepping.steps: 1
+  stepping.min_com_margin_m: {min: 0.01}
+  stepping.max_hand_error_m: {max: 0.005}

@@ -1,0 +1,359 @@
+// `pivot scenario FILE.yaml --out DIR` (DESIGN §7): runs a whole scene as separate processes on
+// a private domain — hrp2_gateway (Bullet, lockstep), pivot_control, pivot_estimator when
+// built — records every topic to DIR/run.mcap, sends the scene's plan, follows it to the end,
+// stops everything, scores the recording into DIR/summary.json (ground truth is read here, by
+// the scorer, never by the services) and exits 0 only if the scene's `expect:` bounds held.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/robot.h>
+#include <pivot_idl/robotPubSubTypes.h>
+
+#include "commands.h"
+#include "pivot/bag/recorder.h"
+#include "pivot/launch/launcher.h"
+#include "pivot/mesh/domain.h"
+#include "pivot/mesh/profiles.h"
+#include "pivot/plot/plot.h"
+#include "pivot/scenario/expectations.h"
+#include "pivot/scenario/scenario.h"
+#include "pivot/scenario/summary.h"
+
+namespace pivot::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+namespace ctl = pivot::control;
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// The scene's `sequence:` as a plan message. Items go through unchanged (an unknown vertex or
+// a NaN angle included): refusing a bad plan is the controller's job, and a scene may test it.
+ctl::PivotPlan PlanFor(const pivot::scenario::ScenarioSpec& spec, const std::string& id) {
+  ctl::PivotPlan plan;
+  plan.plan_id(id);
+  plan.box_size(spec.box.size);
+  plan.box_mass(spec.box.mass);
+  plan.box_pose(spec.box.pose);
+  plan.grasp_height(spec.grasp.height);
+  plan.grasp_force(spec.grasp.force);
+  for (const auto& item : spec.sequence) {
+    ctl::PlanItem it;
+    using T = pivot::scenario::SequenceItem::Type;
+    it.type(item.type == T::kIncline ? ctl::ITEM_INCLINE
+                                     : item.type == T::kRotate ? ctl::ITEM_ROTATE : ctl::ITEM_STEP);
+    it.vertex(item.vertex.substr(0, 16));
+    std::array<double, 3> axis{{0.0, 0.0, item.type == T::kRotate ? 1.0 : 0.0}};
+    pivot::pivot_geometry::Vertex v;
+    if (item.axis) {
+      axis = *item.axis;
+    } else if (item.type == T::kIncline && pivot::pivot_geometry::ParseVertex(item.vertex, &v)) {
+      const Eigen::Vector3d a = pivot::pivot_geometry::PaperInclineAxis(v);
+      axis = {a.x(), a.y(), a.z()};
+    }
+    it.axis(axis);
+    it.angle_rad(item.angle_deg * M_PI / 180.0);
+    it.duration_s(item.duration_s);
+    it.distance_m(item.distance_m);
+    plan.items().push_back(it);
+  }
+  return plan;
+}
+
+pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, int domain,
+                                       const std::string& bin_dir, const std::string& profile) {
+  pivot::launch::LaunchSpec launch;
+  launch.name = "scenario " + spec.name;
+  auto common = [&](pivot::launch::ProcessSpec* p) {
+    p->args.insert(p->args.end(), {"--domain", std::to_string(domain)});
+    if (!profile.empty()) p->args.insert(p->args.end(), {"--profile", profile});
+  };
+  pivot::launch::ProcessSpec gw;
+  gw.name = "hrp2_gateway";
+  gw.command = "hrp2_gateway";
+  const auto& b = spec.box;
+  gw.args = {"--mode", pivot::scenario::ModeName(spec.mode), "--duration", Num(spec.time_limit_s),
+             "--seed", "1", "--force-noise", Num(spec.force_std),
+             "--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]),
+             "--box-mass", Num(b.mass),
+             "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
+             "--box-com", Num(b.com_offset[0]), Num(b.com_offset[1]), Num(b.com_offset[2]),
+             "--box-friction", Num(b.friction)};
+  common(&gw);
+  launch.processes.push_back(gw);
+  pivot::launch::ProcessSpec control;
+  control.name = "pivot_control";
+  control.command = "pivot_control";
+  control.args = {"--impedance-mass", Num(spec.impedance.mass), "--impedance-damping",
+                  Num(spec.impedance.damping)};
+  common(&control);
+  launch.processes.push_back(control);
+  if (fs::exists(fs::path(bin_dir) / "pivot_estimator")) {
+    pivot::launch::ProcessSpec est;
+    est.name = "pivot_estimator";
+    est.command = "pivot_estimator";
+    est.required = false;
+    common(&est);
+    launch.processes.push_back(est);
+  }
+  return launch;
+}
+
+// What the run loop follows, filled by DDS callbacks.
+struct Progress {
+  std::mutex mutex;
+  bool have_status = false;
+  ctl::ControlStatus status;
+  bool have_result = false;
+  ctl::PlanResult result;
+  bool fell = false;
+  double truth_stamp = 0.0;
+  bool state_seen = false;
+};
+
+int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
+                bool plots) {
+  pivot::scenario::ScenarioSpec spec;
+  try {
+    spec = pivot::scenario::LoadScenario(file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  if (spec.has_goals) {
+    std::fprintf(stderr,
+                 "%s: `goals:` scenes need the operator gateway (operator_gateway), which this "
+                 "build does not have yet; use `sequence:`\n",
+                 file.c_str());
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  // A private domain: the flag or PIVOT_DOMAIN when given (tests), else one from the pid.
+  const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
+  const int domain = explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain)
+                                     : 100 + static_cast<int>(getpid() % 100);
+  const std::string mcap = (fs::path(out_dir) / "run.mcap").string();
+  const std::string log_path = (fs::path(out_dir) / "processes.log").string();
+  std::printf("scenario %s: domain %d, recording %s, process logs %s\n", spec.name.c_str(), domain,
+              mcap.c_str(), log_path.c_str());
+  std::fflush(stdout);
+
+  pivot::mesh::Node::Options node_options;
+  node_options.name = "pivot-scenario";
+  node_options.domain = domain;
+  node_options.profile_path = pivot::mesh::ResolveProfilePath(context.common.profile);
+  pivot::mesh::Node node(node_options);
+  pivot::mesh::TopicWatcher watcher;
+  auto record_options = node_options;
+  record_options.name += "-record";
+  record_options.on_discovery = [&watcher](const pivot::mesh::DiscoveredEndpoint& e) {
+    watcher.OnDiscovery(e);
+  };
+  pivot::mesh::Node record_node(record_options);
+  pivot::bag::RecorderOptions ro;
+  ro.output = mcap;
+  ro.domain = domain;
+  pivot::bag::Recorder recorder(record_node, watcher, ro);
+
+  Progress progress;
+  node.CreateReader<ctl::ControlStatusPubSubType>(
+      "pivot/control/status", pivot::mesh::profile::kStream,
+      [&](const ctl::ControlStatus& s, const pivot::mesh::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(progress.mutex);
+        progress.status = s;
+        progress.have_status = true;
+      });
+  node.CreateReader<ctl::PlanResultPubSubType>(
+      "pivot/control/plan_result", pivot::mesh::profile::kEvent,
+      [&](const ctl::PlanResult& r, const pivot::mesh::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(progress.mutex);
+        progress.result = r;
+        progress.have_result = true;
+      });
+  node.CreateReader<pivot::robot::GroundTruthPubSubType>(
+      "pivot/sim/ground_truth", pivot::mesh::profile::kStream,
+      [&](const pivot::robot::GroundTruth& t, const pivot::mesh::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(progress.mutex);
+        progress.fell = progress.fell || t.fell();
+        progress.truth_stamp = t.stamp();
+        progress.state_seen = true;
+      });
+  auto& plan_writer =
+      node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", pivot::mesh::profile::kLatched);
+
+  pivot::launch::LauncherOptions lo;
+  lo.bin_dir = pivot::launch::ExecutableDir();
+  FILE* log = std::fopen(log_path.c_str(), "w");
+  lo.out = log ? log : stderr;
+  const auto launch = ProcessesFor(spec, domain, lo.bin_dir, context.common.profile);
+  pivot::mesh::StopToken launch_stop;
+  pivot::launch::LaunchSummary launch_summary;
+  const auto wall0 = Clock::now();
+  std::atomic<bool> launch_ended{false};
+  std::thread launcher([&] {
+    launch_summary = pivot::launch::RunLaunch(launch, lo, launch_stop);
+    launch_ended.store(true);
+  });
+
+  // The plan goes out once the controller's plan reader is there (latched: a late match still
+  // gets it) and the recorder has the controller's topics.
+  const std::string plan_id = spec.name + "-plan";
+  bool sent = false, ended = false;
+  std::string end_reason;
+  double end_at = -1.0;  // sim time at which to stop (a little after the end, to see the hold)
+  auto last_print = Clock::now();
+  const bool tty = isatty(STDOUT_FILENO);
+  while (!ended) {
+    recorder.Poll();
+    if (context.stop().WaitFor(std::chrono::milliseconds(50))) {
+      end_reason = "interrupted";
+      break;
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+    if (!sent && plan_writer.MatchedReaders() > 0 &&
+        recorder.RecordedTopics().size() >= 3) {
+      plan_writer.Write(PlanFor(spec, plan_id));
+      sent = true;
+    }
+    if (!sent && wall > 60.0) {
+      end_reason = "the processes did not come up within 60 s (see " + log_path + ")";
+      break;
+    }
+    bool have_status, have_result, fell, accepted = false;
+    ctl::ControlStatus st;
+    std::string reason;
+    double t_sim;
+    {
+      std::lock_guard<std::mutex> lock(progress.mutex);
+      have_status = progress.have_status;
+      st = progress.status;
+      have_result = progress.have_result;
+      if (have_result) {
+        accepted = progress.result.accepted();
+        reason = progress.result.reason().to_string();
+      }
+      fell = progress.fell;
+      t_sim = progress.truth_stamp;
+    }
+    if (end_at < 0.0) {
+      if (have_result && !accepted) {
+        end_reason = "plan refused: " + reason;
+        end_at = t_sim + 1.0;
+      } else if (have_status && st.phase() == ctl::PHASE_DONE) {
+        end_reason = "sequence done";
+        end_at = t_sim + 0.5;
+      } else if (have_status && st.phase() == ctl::PHASE_FAULT) {
+        end_reason = "controller fault: " + st.message().to_string();
+        end_at = t_sim + 1.0;
+      } else if (fell) {
+        end_reason = "the robot fell";
+        end_at = t_sim + 0.5;
+      }
+    }
+    if (end_at >= 0.0 && t_sim >= end_at) ended = true;
+    if (t_sim >= spec.time_limit_s - 0.01) {
+      if (end_reason.empty()) end_reason = "time limit";
+      ended = true;
+    }
+    if (launch_ended.load() && !ended) {
+      end_reason = "the launch ended: " + launch_summary.reason + " (see " + log_path + ")";
+      ended = true;
+    }
+    if (Clock::now() - last_print > std::chrono::seconds(1) || ended) {
+      last_print = Clock::now();
+      const char* phase_names[] = {"idle", "approach", "grasp", "manipulate", "step", "release", "done", "fault"};
+      std::printf("%s t %6.2f s  %-10s  primitive %2d/%-2d  Fr %5.1f N  Fl %5.1f N  steps %d  rtf %.2f%s",
+                  tty ? "\r" : "", t_sim, have_status ? phase_names[st.phase()] : "-",
+                  have_status ? st.segment_index() + 1 : 0, have_status ? st.segment_count() : 0,
+                  st.normal_force_right(), st.normal_force_left(), have_status ? st.steps_done() : 0,
+                  wall > 0 ? t_sim / wall : 0.0, tty ? "" : "\n");
+      std::fflush(stdout);
+    }
+  }
+  const double wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
+  if (tty) std::printf("\n");
+  std::printf("scene ended: %s\n", end_reason.c_str());
+  launch_stop.RequestStop();
+  launcher.join();
+  // Trailing samples (the gateway waits for their acknowledgment before it exits).
+  const auto drain_until = Clock::now() + std::chrono::milliseconds(500);
+  while (Clock::now() < drain_until) {
+    recorder.Poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  recorder.Stop();
+  if (log) std::fclose(log);
+  const auto& rc = recorder.counters();
+  std::printf("recorded %lu messages (dropped %lu, lost %lu) in %s\n", rc.written.load(),
+              rc.dropped.load(), rc.lost.load(), mcap.c_str());
+
+  nlohmann::json summary;
+  std::vector<pivot::scenario::ExpectationResult> results;
+  try {
+    pivot::scenario::RunInfo run;
+    run.wall_time_s = wall_time;
+    run.out_dir = out_dir;
+    summary = pivot::scenario::ComputeSummary(spec, recorder.Files().empty() ? mcap : recorder.Files().front(), run);
+    summary["end_reason"] = end_reason;
+    summary["domain"] = domain;
+    summary["recording"] = {{"written", rc.written.load()}, {"dropped", rc.dropped.load()},
+                            {"lost", rc.lost.load()}};
+    results = pivot::scenario::CheckExpectations(spec, summary);
+    pivot::scenario::FinishSummary(&summary, results);
+    pivot::scenario::WriteSummary(summary, (fs::path(out_dir) / "summary.json").string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "scoring %s failed: %s\n", mcap.c_str(), e.what());
+    return 2;
+  }
+  if (plots) {
+    try {
+      const auto plotted = pivot::plot::PlotRun(mcap, (fs::path(out_dir) / "plots").string());
+      (void)plotted;
+      std::printf("figures in %s\n", (fs::path(out_dir) / "plots").c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "plots: %s\n", e.what());
+    }
+  }
+  std::printf("%s", pivot::scenario::SummaryReport(summary).c_str());
+  std::printf("summary: %s\n", (fs::path(out_dir) / "summary.json").c_str());
+  const bool ok = summary.value("ok", false);
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+void AddScenarioCommand(CLI::App& app, CliContext& context) {
+  auto* cmd = app.add_subcommand("scenario", "run a scene (deploy/scenarios/*.yaml) as separate processes, "
+                                              "record it, write summary.json, check its expectations");
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto no_plots = std::make_shared<bool>(false);
+  cmd->add_option("file", *file, "scenario file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", *out, "output folder (recording, summary.json, plots)")->required();
+  cmd->add_flag("--no-plots", *no_plots, "skip the figures");
+  cmd->callback([&context, file, out, no_plots] {
+    context.run = [&context, file, out, no_plots] { return RunScenario(context, *file, *out, !*no_plots); };
+  });
+}
+
+}  // namespace pivot::cli

@@ -1,0 +1,11 @@
+# pivot_control: the control loop process (DDS adapter of services/control_loop).
+add_library(pivot_control_plan STATIC plan_messages.cc)
+target_include_directories(pivot_control_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pivot_control_plan PUBLIC pivot_control_loop pivot_idl)
+pivot_strict(pivot_control_plan)
+
+add_executable(pivot_control_service pivot_control.cc)
+set_target_properties(pivot_control_service PROPERTIES OUTPUT_NAME pivot_control)
+target_link_libraries(pivot_control_service PRIVATE pivot_control_plan pivot_mesh pivot_robot_msgs
+  pivot_robot_model CLI11::CLI11 spdlog::spdlog)
+pivot_strict(pivot_control_service)

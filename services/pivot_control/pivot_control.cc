@@ -1,0 +1,394 @@
+// pivot_control: the 200 Hz pivoting control loop as a mesh process (paper §3-§5).
+//
+// Topics (README topic table):
+//   reads  pivot/robot/state (RobotState, stream)      -> one cycle per new step
+//   writes pivot/robot/command (JointCommand, stream)   answering each state step
+//   writes pivot/control/status (ControlStatus, stream) every cycle (200 Hz)
+//   reads  pivot/control/plan (PivotPlan, latched)      sequences from the operator gateway
+//                                                       or `pivot scenario`
+//   writes pivot/control/plan_result (PlanResult, event) one per plan: accepted or the reason
+//   reads  pivot/control/command (ControlCommand, event) hold / reset
+//
+// Threads and the real-time contract. The DDS listener copies each state into a one-slot
+// inbox; the loop thread (Run) takes it, runs ControlLoop::Step (no allocation, no locks held
+// by anyone else for long, no DDS call) and puts command and status into a one-slot outbox;
+// a publisher thread writes them. Plans are decoded, checked and loaded (allocating) on the
+// DDS thread into a fresh ControlLoop, which is swapped in under a mutex the loop thread only
+// try-locks: while a plan is being swapped the loop re-sends its last command (hold). A state
+// step seen twice (lockstep re-sends while waiting) is answered with the same command without
+// stepping the controller.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/robot.h>
+#include <pivot_idl/robotPubSubTypes.h>
+
+#include "pivot/control_loop/control_loop.h"
+#include "pivot/mesh/profiles.h"
+#include "pivot/mesh/service.h"
+#include "pivot/robot_model/model.h"
+#include "pivot/sim/robot_msgs.h"
+#include "plan_messages.h"
+
+namespace {
+
+using namespace pivot::mesh;
+using Clock = std::chrono::steady_clock;
+namespace ctl = pivot::control;
+
+ctl::ControlPhase ToIdl(pivot::control::Phase p) {
+  switch (p) {
+    case pivot::control::Phase::kIdle: return ctl::PHASE_IDLE;
+    case pivot::control::Phase::kApproach: return ctl::PHASE_APPROACH;
+    case pivot::control::Phase::kGrasp: return ctl::PHASE_GRASP;
+    case pivot::control::Phase::kManipulate: return ctl::PHASE_MANIPULATE;
+    case pivot::control::Phase::kStep: return ctl::PHASE_STEP;
+    case pivot::control::Phase::kRelease: return ctl::PHASE_RELEASE;
+    case pivot::control::Phase::kDone: return ctl::PHASE_DONE;
+    case pivot::control::Phase::kFault: return ctl::PHASE_FAULT;
+  }
+  return ctl::PHASE_FAULT;
+}
+
+template <int N, typename V>
+void Put(std::array<double, N>& out, const V& v) {
+  for (int i = 0; i < N; ++i) out[static_cast<std::size_t>(i)] = v[i];
+}
+void PutQuat(std::array<double, 4>& out, const Eigen::Quaterniond& q) {
+  out = {q.w(), q.x(), q.y(), q.z()};
+}
+
+// What the loop thread hands to the publisher thread each cycle.
+struct Outbox {
+  std::uint64_t step = 0;
+  double stamp = 0.0;
+  pivot::sim::JointTargets targets;
+  pivot::control_loop::LoopStatus status;
+  bool stepped = false;   // status is fresh (false: a re-sent command, no status)
+  bool held = false;      // loop held by command or plan swap
+  double loop_period_us = 0.0;
+  std::uint64_t overruns = 0;
+};
+
+class PivotControl : public Service {
+ public:
+  PivotControl(pivot::control_loop::ControlLoopOptions options, std::string urdf)
+      : base_options_(std::move(options)), urdf_(std::move(urdf)) {}
+
+  void OnConfigure(ServiceContext& context) override {
+    model_ = std::make_unique<pivot::robot_model::Model>(pivot::robot_model::LoadModel(
+        urdf_.empty() ? pivot::robot_model::DefaultUrdfPath() : urdf_));
+    loop_ = std::make_unique<pivot::control_loop::ControlLoop>(*model_, base_options_);
+    command_writer_ = &context.node.CreateWriter<pivot::robot::JointCommandPubSubType>(
+        "pivot/robot/command", profile::kStream);
+    status_writer_ = &context.node.CreateWriter<ctl::ControlStatusPubSubType>(
+        "pivot/control/status", profile::kStream);
+    result_writer_ = &context.node.CreateWriter<ctl::PlanResultPubSubType>(
+        "pivot/control/plan_result", profile::kEvent);
+    context.node.CreateReader<pivot::robot::RobotStatePubSubType>(
+        "pivot/robot/state", profile::kStream,
+        [this](const pivot::robot::RobotState& s, const SampleMeta&) {
+          {
+            std::lock_guard<std::mutex> lock(in_mutex_);
+            pivot::sim::FromIdl(s, &inbox_);
+            inbox_fresh_ = true;
+          }
+          in_cv_.notify_one();
+        });
+    context.node.CreateReader<ctl::PivotPlanPubSubType>(
+        "pivot/control/plan", profile::kLatched,
+        [this, &context](const ctl::PivotPlan& p, const SampleMeta&) { OnPlan(p, context); });
+    context.node.CreateReader<ctl::ControlCommandPubSubType>(
+        "pivot/control/command", profile::kEvent,
+        [this](const ctl::ControlCommand& c, const SampleMeta&) { OnCommand(c); });
+    plan_id_.reserve(64);
+    message_.reserve(96);
+  }
+
+  int Run(ServiceContext& context) override {
+    std::thread publisher([this, &context] { PublishLoop(context); });
+    auto& cycles = context.counters.Get("cycles");
+    auto& resent = context.counters.Get("resent_commands");
+    auto& overruns = context.counters.Get("overruns");
+    pivot::sim::RobotSample sample;
+    bool have_last = false;
+    std::uint64_t last_step = 0;
+    Clock::time_point last_arrival{};
+    Outbox out;
+    while (!context.stop.stop_requested()) {
+      {
+        std::unique_lock<std::mutex> lock(in_mutex_);
+        if (!in_cv_.wait_for(lock, std::chrono::milliseconds(100), [&] { return inbox_fresh_; }))
+          continue;  // no state: the gateway's deadman holds the robot; the controller's gap
+                     // check faults when state comes back late
+        sample = inbox_;
+        inbox_fresh_ = false;
+      }
+      const auto arrival = Clock::now();
+      context.loop.BeginCycle();
+      out.step = sample.step;
+      out.stamp = sample.stamp;
+      out.stepped = false;
+      if (have_last && sample.step == last_step) {
+        ++resent;  // the same state again: same answer
+      } else {
+        std::unique_lock<std::mutex> plan_lock(plan_mutex_, std::try_to_lock);
+        out.held = !plan_lock.owns_lock() || held_.load();
+        if (plan_lock.owns_lock() && reset_requested_.exchange(false)) loop_->Reset();
+        if (!out.held) {
+          loop_->Step(sample, &out.targets, &out.status);
+          out.stepped = true;
+        } else if (!have_last) {
+          out.targets.q = sample.q;  // nothing commanded yet: hold where the robot is
+        }
+        if (have_last) {
+          out.loop_period_us =
+              std::chrono::duration<double, std::micro>(arrival - last_arrival).count();
+        }
+        last_step = sample.step;
+        have_last = true;
+        ++cycles;
+      }
+      last_arrival = arrival;
+      context.loop.EndCycle();
+      const double work_us = std::chrono::duration<double, std::micro>(Clock::now() - arrival).count();
+      if (work_us > 5000.0) ++overruns;
+      out.overruns = static_cast<std::uint64_t>(overruns.load());
+      {
+        std::lock_guard<std::mutex> lock(out_mutex_);
+        outbox_ = out;
+        outbox_fresh_ = true;
+      }
+      out_cv_.notify_one();
+    }
+    {
+      std::lock_guard<std::mutex> lock(out_mutex_);
+      publisher_stop_ = true;
+    }
+    out_cv_.notify_one();
+    publisher.join();
+    return 0;
+  }
+
+  void OnDeactivate(ServiceContext&) override {
+    command_writer_->WaitForAcknowledgments(std::chrono::seconds(2));
+    status_writer_->WaitForAcknowledgments(std::chrono::seconds(2));
+  }
+
+ private:
+  void PublishLoop(ServiceContext& context) {
+    Outbox o;
+    pivot::robot::JointCommand cmd;
+    ctl::ControlStatus st;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(out_mutex_);
+        out_cv_.wait(lock, [&] { return outbox_fresh_ || publisher_stop_; });
+        if (publisher_stop_ && !outbox_fresh_) return;
+        o = outbox_;
+        outbox_fresh_ = false;
+      }
+      cmd.step(o.step);
+      cmd.stamp(o.stamp);
+      for (int i = 0; i < pivot::sim::kNumJoints; ++i) cmd.q()[i] = o.targets.q[i];
+      command_writer_->Write(cmd);
+      if (o.stepped) {
+        FillStatus(o, &st);
+        status_writer_->Write(st);
+        const auto phase = o.status.out.phase;
+        if (phase != last_phase_) {
+          spdlog::info("t {:.3f} phase {} {}", o.stamp, pivot::control::PhaseName(phase),
+                       o.status.out.message);
+          context.set_detail(std::string(pivot::control::PhaseName(phase)) +
+                             (o.status.out.message[0] ? std::string(": ") + o.status.out.message : ""));
+          last_phase_ = phase;
+        }
+      }
+    }
+  }
+
+  void FillStatus(const Outbox& o, ctl::ControlStatus* st) {
+    const auto& s = o.status;
+    const auto& out = s.out;
+    st->step(o.step);
+    st->stamp(o.stamp);
+    st->phase(ToIdl(out.phase));
+    st->message(o.held ? (held_.load() ? "held by command" : "loading plan") : out.message);
+    {
+      std::lock_guard<std::mutex> lock(id_mutex_);
+      st->plan_id(plan_id_);
+    }
+    st->segment_index(out.segment_index);
+    st->segment_count(s.segment_count);
+    st->sequence_time(out.sequence_time);
+    st->steps_done(out.steps_done);
+    st->steps_planned(steps_planned_.load());
+    st->step_phase(static_cast<int32_t>(out.step_phase));
+    st->vertex(s.vertex);
+    st->contact_state(static_cast<int32_t>(s.contact));
+    Put<3>(st->force_right_raw(), s.wrench_right_raw);
+    Put<3>(st->force_left_raw(), s.wrench_left_raw);
+    Put<3>(st->force_right_avg(), s.wrench_right_avg);
+    Put<3>(st->force_left_avg(), s.wrench_left_avg);
+    st->normal_force_right(out.right_force);
+    st->normal_force_left(out.left_force);
+    st->impedance_position(out.impedance_position);
+    Put<2>(st->p_s(), out.p_s);
+    Put<2>(st->p_s_desired(), out.p_s_desired);
+    st->balance_margin(out.balance_margin);
+    Put<3>(st->com(), out.com);
+    Put<2>(st->com_reference(), out.com_reference);
+    st->com_margin(out.com_margin);
+    Put<2>(st->waist_offset(), out.waist_offset);
+    Put<3>(st->waist_shift(), out.waist_shift);
+    Put<3>(st->base_position(), s.base_estimate.translation());
+    PutQuat(st->base_orientation(), Eigen::Quaterniond(s.base_estimate.linear()));
+    st->hand_error_right(out.right_hand_error);
+    st->hand_error_left(out.left_hand_error);
+    Put<3>(st->hand_target_right(), out.right_hand_target);
+    Put<3>(st->hand_target_left(), out.left_hand_target);
+    // The box pose the controller works with: the plan's pose now (the estimator's grasp
+    // offsets are not fed back yet).
+    st->box_estimate_valid(false);
+    Put<3>(st->box_planned_position(), out.box_planned.translation);
+    PutQuat(st->box_planned_orientation(), Eigen::Quaterniond(out.box_planned.rotation));
+    Put<3>(st->box_position(), out.box_planned.translation);
+    PutQuat(st->box_orientation(), Eigen::Quaterniond(out.box_planned.rotation));
+    st->control_step_us(s.step_time_us);
+    st->loop_period_us(o.loop_period_us);
+    st->overruns(o.overruns);
+  }
+
+  void OnPlan(const ctl::PivotPlan& p, ServiceContext& context) {
+    ctl::PlanResult result;
+    result.plan_id(p.plan_id());
+    result.step(inbox_step());
+    std::string why;
+    pivot::pivot_control::DecodedPlan plan;
+    bool ok = pivot::pivot_control::DecodePlan(p, &plan, &why);
+    std::unique_ptr<pivot::control_loop::ControlLoop> fresh;
+    if (ok) {
+      try {
+        fresh = std::make_unique<pivot::control_loop::ControlLoop>(
+            *model_, pivot::pivot_control::OptionsForPlan(base_options_, plan));
+        ok = fresh->LoadPlan(plan.box, plan.initial, plan.steps, &why);
+      } catch (const std::exception& e) {
+        ok = false;
+        why = e.what();
+      }
+    }
+    if (ok) {
+      std::lock_guard<std::mutex> lock(plan_mutex_);
+      const auto phase = loop_->controller().phase();
+      const bool busy = phase != pivot::control::Phase::kIdle &&
+                        phase != pivot::control::Phase::kDone &&
+                        phase != pivot::control::Phase::kFault;
+      if (busy && !held_.load()) {
+        ok = false;
+        why = std::string("controller busy (") + pivot::control::PhaseName(phase) +
+              "): hold or wait for it to finish before sending a new plan";
+      } else {
+        const auto& segs = fresh->controller().trajectory().segments();
+        const auto final_pose = segs.back().end_pose.Floor();
+        result.predicted_final({final_pose.x, final_pose.y, final_pose.yaw});
+        int steps = 0;
+        for (const auto& s : plan.steps) steps += s.type == pivot::pivot_geometry::StepType::kStep;
+        steps_planned_.store(steps);
+        fresh->Start();
+        loop_.swap(fresh);  // the old loop is destroyed below, outside the lock
+        held_.store(false);
+        std::lock_guard<std::mutex> id_lock(id_mutex_);
+        plan_id_ = p.plan_id().to_string();
+      }
+    }
+    result.accepted(ok);
+    result.reason(ok ? "" : why.substr(0, 255));
+    if (ok) {
+      spdlog::info("plan '{}' accepted: {} items, predicted final box ({:.4f}, {:.4f}, {:.4f})",
+                   p.plan_id().to_string(), p.items().size(), result.predicted_final()[0],
+                   result.predicted_final()[1], result.predicted_final()[2]);
+    } else {
+      spdlog::warn("plan '{}' refused: {}", p.plan_id().to_string(), why);
+      ++context.counters.Get("plans_refused");
+    }
+    result_writer_->Write(result);
+  }
+
+  void OnCommand(const ctl::ControlCommand& c) {
+    if (c.kind() == ctl::COMMAND_HOLD) {
+      held_.store(true);
+      spdlog::info("hold commanded: {}", c.reason().to_string());
+    } else if (c.kind() == ctl::COMMAND_RESET) {
+      reset_requested_.store(true);
+      held_.store(false);
+      spdlog::info("reset commanded: {}", c.reason().to_string());
+    }
+  }
+
+  std::uint64_t inbox_step() {
+    std::lock_guard<std::mutex> lock(in_mutex_);
+    return inbox_.step;
+  }
+
+  pivot::control_loop::ControlLoopOptions base_options_;
+  std::string urdf_;
+  std::unique_ptr<pivot::robot_model::Model> model_;
+  std::unique_ptr<pivot::control_loop::ControlLoop> loop_;
+  Writer<pivot::robot::JointCommandPubSubType>* command_writer_ = nullptr;
+  Writer<ctl::ControlStatusPubSubType>* status_writer_ = nullptr;
+  Writer<ctl::PlanResultPubSubType>* result_writer_ = nullptr;
+
+  std::mutex in_mutex_;
+  std::condition_variable in_cv_;
+  pivot::sim::RobotSample inbox_;
+  bool inbox_fresh_ = false;
+
+  std::mutex out_mutex_;
+  std::condition_variable out_cv_;
+  Outbox outbox_;
+  bool outbox_fresh_ = false;
+  bool publisher_stop_ = false;
+
+  std::mutex plan_mutex_;  // guards loop_ replacement; the loop thread only try-locks it
+  std::atomic<bool> held_{false};
+  std::atomic<bool> reset_requested_{false};
+  std::atomic<int> steps_planned_{0};
+  std::mutex id_mutex_;
+  std::string plan_id_;
+  std::string message_;
+  pivot::control::Phase last_phase_ = pivot::control::Phase::kIdle;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("pivot_control: the 200 Hz pivoting control loop (impedance grasp, balance, "
+               "whole-body IK, resolved-momentum stepping)");
+  CommonOptions common;
+  AddCommonOptions(app, &common);
+  pivot::control_loop::ControlLoopOptions options;
+  auto& c = options.controller;
+  std::string urdf;
+  app.add_option("--urdf", urdf, "robot model (default sim/models/hrp2.urdf)");
+  app.add_option("--impedance-mass", c.impedance.mass, "m of eq. (2), kg (paper 10)");
+  app.add_option("--impedance-damping", c.impedance.damping, "c of eq. (2), N s/m (paper 300)");
+  app.add_option("--force-window", options.force_average.window, "F/T samples averaged (paper 20)");
+  app.add_option("--step-trigger", c.step_trigger_distance, "D: step after the box moved this far, m (paper 0.05)");
+  CLI11_PARSE(app, argc, argv);
+  std::string why;
+  if (!options.IsValid(&why)) {
+    std::fprintf(stderr, "pivot_control: %s\n", why.c_str());
+    return 2;
+  }
+  PivotControl service(options, urdf);
+  return RunService(service, common, "pivot_control");
+}
