@@ -4,14 +4,15 @@
 add_library(pivot_scenario STATIC
   src/scenario.cc
   src/summary.cc
-  src/expectations.cc)
+  src/expectations.cc
+  src/plan_message.cc)
 target_include_directories(pivot_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pivot_scenario
-  PUBLIC pivot_pivot_geometry nlohmann_json::nlohmann_json
-  PRIVATE pivot_idl pivot_mcap pivot_robot_model pivot_control yaml-cpp Eigen3::Eigen)
+  PUBLIC pivot_pivot_geometry pivot_idl nlohmann_json::nlohmann_json
+  PRIVATE pivot_mcap pivot_robot_model pivot_control yaml-cpp Eigen3::Eigen)
 pivot_strict(pivot_scenario)
 
-pivot_test(scenario_parse_test SOURCES test/parse_test.cc
+pivot_test(scenario_parse_test SOURCES test/parse_test.cc test/plan_message_test.cc
   LIBS pivot_scenario LABELS scenario TIMEOUT 60)
 pivot_test(scenario_summary_test SOURCES test/summary_test.cc
   LIBS pivot_scenario pivot_idl pivot_mcap pivot_robot_model pivot_control Eigen3::Eigen
