@@ -1,0 +1,8 @@
+# Whole scenes through `pivot scenario` (issue "The pivoting control loop service").
+pivot_test(scenario_test SOURCES scenario_test.cc LIBS pivot_test_support nlohmann_json::nlohmann_json
+  LABELS multiprocess TIMEOUT 900)
+add_dependencies(scenario_test pivot hrp2_gateway pivot_control_service)
+set_tests_properties(scenario_test PROPERTIES RUN_SERIAL TRUE)
+if(TARGET pivot_estimator)
+  add_dependencies(scenario_test pivot_estimator)
+endif()

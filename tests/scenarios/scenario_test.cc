@@ -1,0 +1,125 @@
+// Whole scenes as separate processes (`pivot scenario`, DESIGN §7): hrp2_gateway (Bullet,
+// lockstep), pivot_control and pivot_estimator on a private domain, recorded and scored.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "pivot/testing/subprocess.h"
+
+namespace {
+
+using pivot::testing::RunCommand;
+using nlohmann::json;
+
+struct SceneRun {
+  int exit_code = -1;
+  std::string output;
+  json summary;
+};
+
+SceneRun RunScene(const std::string& scene, int domain) {
+  const std::string out = pivot::testing::MakeTempDir("scenario-" + scene);
+  SceneRun r;
+  const auto res = RunCommand(
+      {"pivot", "scenario", pivot::testing::SourceDir() + "/deploy/scenarios/" + scene + ".yaml",
+       "--out", out, "--domain", std::to_string(domain)},
+      {{"PIVOT_SOURCE_DIR", pivot::testing::SourceDir()}}, std::chrono::minutes(5));
+  r.exit_code = res.exit_code;
+  r.output = res.output;
+  std::ifstream in(out + "/summary.json");
+  if (in) r.summary = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return r;
+}
+
+const json& At(const json& j, const std::string& dotted) {
+  static const json null_value;
+  const json* p = &j;
+  std::size_t start = 0;
+  while (start <= dotted.size()) {
+    const std::size_t dot = dotted.find('.', start);
+    const std::string key = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!p->is_object() || !p->contains(key)) return null_value;
+    p = &(*p)[key];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return *p;
+}
+
+// Every field DESIGN §7 says summary.json always has (the value may be null where a scene does
+// not measure it, e.g. no estimator numbers before the estimator observes them).
+void ExpectDesignFields(const json& s) {
+  for (const char* key :
+       {"scenario", "ok", "fell", "sim_time_s", "wall_time_s", "box.initial", "box.final",
+        "box.planned_final", "goals", "contact_force.right.settle_time_s",
+        "contact_force.right.mean_manip_n", "contact_force.right.min_manip_n",
+        "contact_force.left.settle_time_s", "contact_force.left.mean_manip_n",
+        "contact_force.left.min_manip_n", "balance.max_ps_error_m", "balance.waist_shift_x_m",
+        "stepping.steps", "stepping.max_hand_error_m", "estimator.mass.estimate",
+        "estimator.mass.truth", "estimator.com.estimate", "estimator.com.truth",
+        "estimator.grasp_offset_left.estimate", "estimator.grasp_offset_left.truth",
+        "estimator.grasp_offset_right.estimate", "estimator.grasp_offset_right.truth",
+        "timing.control_step_p99_us", "timing.loop_period_p99_us", "timing.rtf"}) {
+    const std::string k = key;
+    const auto dot = k.rfind('.');
+    const json& parent = dot == std::string::npos ? s : At(s, k.substr(0, dot));
+    EXPECT_TRUE(parent.is_object() && parent.contains(k.substr(dot == std::string::npos ? 0 : dot + 1)))
+        << "summary.json lacks " << key;
+  }
+}
+
+// The paper's scene end to end. Asserted here: what the pipeline and the controller achieve
+// today (see the issue notes for the bounds still missed: lateral slip, p_s excursions).
+TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
+  const SceneRun r = RunScene("paper-table2", 40);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;  // 2 = could not run/score
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const json& s = r.summary;
+  ExpectDesignFields(s);
+  EXPECT_EQ(At(s, "plan.accepted"), true);
+  EXPECT_EQ(At(s, "control.final_phase"), "DONE") << At(s, "control.final_message");
+  EXPECT_EQ(At(s, "fell"), false);
+  EXPECT_EQ(At(s, "recording.dropped"), 0);
+  EXPECT_EQ(At(s, "recording.lost"), 0);
+  // The plan's own geometric prediction (same code as the planner): Table 2 -> 0.0906 m.
+  EXPECT_NEAR(At(s, "box.planned_displacement")[0].get<double>(), 0.0906, 0.0005);
+  const json& disp = At(s, "box.displacement");
+  const json& err = At(s, "box.error_vs_plan");
+  EXPECT_GE(disp[0].get<double>(), 0.06);
+  EXPECT_LE(std::abs(err[0].get<double>()), 0.01);
+  EXPECT_LE(std::abs(At(s, "box.final")[2].get<double>()), M_PI / 180.0);
+  for (const char* hand : {"right", "left"}) {
+    const std::string h = std::string("contact_force.") + hand;
+    EXPECT_LE(At(s, h + ".settle_time_s").get<double>(), 1.0) << hand;
+    EXPECT_NEAR(At(s, h + ".mean_manip_n").get<double>(), 25.0, 3.0) << hand;
+  }
+  EXPECT_EQ(At(s, "stepping.steps"), 1);
+  EXPECT_GE(At(s, "stepping.min_com_margin_m").get<double>(), 0.01);
+}
+
+// Bad input: the controller refuses a malformed plan with a reason; the robot keeps standing
+// and holding, the box does not move. The scenes' own `expect:` bounds say so (exit 0).
+TEST(ScenarioTest, MalformedPlansAreRefusedWithAReasonAndTheRobotHolds) {
+  const struct {
+    const char* scene;
+    const char* reason;
+  } cases[] = {{"bad-plan-vertex", "unknown vertex 'middle_right'"},
+               {"bad-plan-nan", "non-finite"},
+               {"bad-plan-reach", "beyond the arms' reach"}};
+  int domain = 41;
+  for (const auto& c : cases) {
+    const SceneRun r = RunScene(c.scene, domain++);
+    EXPECT_EQ(r.exit_code, 0) << c.scene << "\n" << r.output;
+    ASSERT_TRUE(r.summary.is_object()) << r.output;
+    EXPECT_EQ(At(r.summary, "plan.accepted"), false) << c.scene;
+    EXPECT_NE(At(r.summary, "plan.reason").get<std::string>().find(c.reason), std::string::npos)
+        << c.scene << ": " << At(r.summary, "plan.reason");
+    EXPECT_EQ(At(r.summary, "fell"), false) << c.scene;
+    EXPECT_EQ(At(r.summary, "control.final_phase"), "IDLE") << c.scene;
+  }
+}
+
+}  // namespace
