@@ -16,7 +16,8 @@
 // step, so a goal's terminal state is matched to the last truth sample the recorder logged before
 // it (MCAP log_time, one recorder clock).
 //
-// Time: every *_s figure of contact_force is sim time from the first robot-state stamp (t0).
+// Time: contact_force.*.first_contact_s is sim time from the first robot-state stamp (t0); the
+// other *_s figures there are durations.
 //
 // Field list (null where not measurable):
 //   scenario, ok, fell, sim_time_s (last state stamp - first), wall_time_s (RunInfo)
