@@ -1,0 +1,268 @@
+// pivot_estimator as a process: a synthetic pivot run on DDS in, pivot/estimator/object out.
+// Domains 50-53 (tests/README.md).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <map>
+#include <mutex>
+
+#include <pivot_idl/estimatorPubSubTypes.h>
+
+#include "pivot/mesh/health_monitor.h"
+#include "pivot/mesh/node.h"
+#include "pivot/mesh/profiles.h"
+#include "pivot/testing/subprocess.h"
+#include "synthetic_run.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+using pivot::estimator::ObjectEstimate;
+using pivot::pivot_estimator::synthetic::RunConfig;
+using pivot::pivot_estimator::synthetic::RunSynthesizer;
+using pivot::testing::Subprocess;
+using pivot::testing::WaitUntil;
+
+const pivot::robot_model::Model& Robot() {
+  static const pivot::robot_model::Model m = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
+  return m;
+}
+
+// Collects every ObjectEstimate of the domain.
+class EstimateListener {
+ public:
+  explicit EstimateListener(int domain)
+      : node_(pivot::mesh::Node::Options::For("estimator_process_test", domain)) {
+    reader_ = &node_.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
+        "pivot/estimator/object", pivot::mesh::profile::kStream,
+        [this](const ObjectEstimate& e, const pivot::mesh::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          all_.push_back(e);
+        });
+  }
+  pivot::mesh::Node& node() { return node_; }
+  // The estimator's writer matched: from now on no estimate is missed (volatile reader).
+  bool WaitMatched() const { return reader_->WaitForWriters(1, std::chrono::seconds(30)); }
+  std::vector<ObjectEstimate> All() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return all_;
+  }
+  bool Reached(std::uint64_t step) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return !all_.empty() && all_.back().step() >= step;
+  }
+
+ private:
+  pivot::mesh::Node node_;
+  pivot::mesh::ReaderBase* reader_ = nullptr;
+  mutable std::mutex mutex_;
+  std::vector<ObjectEstimate> all_;
+};
+
+int ExitCode(Subprocess& p, std::chrono::milliseconds timeout) {
+  const auto status = p.Wait(timeout);
+  if (!status) return -1000;
+  return WIFEXITED(*status) ? WEXITSTATUS(*status) : -WTERMSIG(*status);
+}
+
+std::vector<std::string> Estimator(int domain, const std::string& name) {
+  return {"pivot_estimator", "--domain", std::to_string(domain), "--name", name};
+}
+
+std::vector<std::string> Publisher(int domain, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {"estimator_synth_publisher", "--domain", std::to_string(domain)};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+// Last step of the default run (the synthesizer's own timing, no IK needed).
+struct RunSteps {
+  std::uint64_t pivot_start, pivot_end, last;
+  std::vector<std::uint64_t> cycle_end;
+};
+RunSteps StepsOf(const RunConfig& c) {
+  RunSynthesizer s(Robot(), c);
+  RunSteps r{s.pivot_start_step(), s.pivot_end_step(), c.first_step + static_cast<std::uint64_t>(s.num_samples() - 1), {}};
+  for (int k = 0; k < c.cycles; ++k) r.cycle_end.push_back(s.cycle_end_step(k));
+  return r;
+}
+
+void ExpectPaperBounds(const ObjectEstimate& e, const RunConfig& c) {
+  EXPECT_TRUE(e.valid()) << e.message().to_string();
+  EXPECT_TRUE(e.mass_observable()) << e.message().to_string();
+  EXPECT_TRUE(e.com_observable()) << e.message().to_string();
+  EXPECT_NEAR(e.mass(), c.mass, 0.03 * c.mass);
+  EXPECT_LT(std::hypot(e.com()[0] - c.com.x(), e.com()[1] - c.com.y()), 0.01)
+      << "CoM (" << e.com()[0] << ", " << e.com()[1] << ")";
+  std::printf("step %llu: mass %.4f +- %.4f kg, CoM (%.4f, %.4f, %.4f), rms %.2f, window %d, rejected %llu: %s\n",
+              static_cast<unsigned long long>(e.step()), e.mass(), e.mass_std(), e.com()[0], e.com()[1], e.com()[2],
+              e.residual_rms(), static_cast<int>(e.window_samples()),
+              static_cast<unsigned long long>(e.samples_rejected()), e.message().to_string().c_str());
+}
+
+TEST(EstimatorProcess, IdentifiesTheBoxOfALivePivotRun) {
+  const int domain = 50;
+  const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_live");
+  const RunConfig config;
+  const RunSteps steps = StepsOf(config);
+  EstimateListener listener(domain);
+  Subprocess est(Estimator(domain, "est50"), {}, dir + "/estimator.log");
+  ASSERT_TRUE(listener.WaitMatched()) << est.Output();
+  Subprocess pub(Publisher(domain), {}, dir + "/publisher.log");
+  ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
+  ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
+
+  const auto all = listener.All();
+  // Estimates at 10 Hz of sim time: one per 20 steps, none missing, from the first step.
+  ASSERT_GT(all.size(), 100u);
+  EXPECT_EQ(all.front().step(), 0u);
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    EXPECT_EQ(all[i].step() - all[i - 1].step(), 20u) << i;
+    EXPECT_NEAR(all[i].stamp(), all[i].step() * 0.005, 1e-9);
+  }
+  // Before the first pivot: inertia flagged unobservable, with a message saying so.
+  int before = 0;
+  for (const auto& e : all) {
+    if (e.step() >= steps.pivot_start) break;
+    ++before;
+    EXPECT_FALSE(e.mass_observable()) << e.step();
+    EXPECT_FALSE(e.com_observable()) << e.step();
+    EXPECT_NE(e.message().to_string().find("not observable"), std::string::npos) << e.message().to_string();
+  }
+  EXPECT_GE(before, 14);
+  ExpectPaperBounds(all.back(), config);
+  EXPECT_EQ(all.back().samples_rejected(), 0u);
+
+  // The counters are on the heartbeat (what `pivot status` prints).
+  pivot::mesh::HealthMonitor monitor(listener.node());
+  auto counter = [&](const std::string& name) -> std::uint64_t {
+    for (const auto& [key, p] : monitor.Processes()) {
+      if (p.last.name().to_string() != "est50") continue;
+      for (const auto& c : p.last.counters()) {
+        if (c.name().to_string() == name) return c.value();
+      }
+    }
+    return 0;
+  };
+  EXPECT_TRUE(WaitUntil([&] { return counter("samples") > 2000 && counter("updates") > 100; }, 20s))
+      << "samples " << counter("samples") << ", updates " << counter("updates");
+  EXPECT_EQ(counter("rejected"), 0u);
+  est.Signal(SIGINT);
+  EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
+}
+
+TEST(EstimatorProcess, NanAndSpikeSamplesAreRejectedWithoutCorruptingTheEstimate) {
+  const int domain = 51;
+  const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_bad");
+  const RunConfig config;
+  const RunSteps steps = StepsOf(config);
+  const std::uint64_t mid = (steps.pivot_start + steps.pivot_end) / 2;
+  EstimateListener listener(domain);
+  Subprocess est(Estimator(domain, "est51"), {}, dir + "/estimator.log");
+  ASSERT_TRUE(listener.WaitMatched()) << est.Output();
+  Subprocess pub(Publisher(domain, {"--nan-step", std::to_string(steps.pivot_start + 100), "--spike-step",
+                                    std::to_string(mid), std::to_string(mid + 333)}),
+                 {}, dir + "/publisher.log");
+  ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
+  ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
+  const auto all = listener.All();
+  EXPECT_EQ(all.back().samples_rejected(), 3u);
+  for (const auto& e : all) {
+    EXPECT_TRUE(std::isfinite(e.mass()) && std::isfinite(e.com()[0]) && std::isfinite(e.com()[1])) << e.step();
+  }
+  ExpectPaperBounds(all.back(), config);
+  EXPECT_NE(est.Output().find("rejected"), std::string::npos);
+  est.Signal(SIGINT);
+  EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
+}
+
+TEST(EstimatorProcess, TwoRunsOfTheSameStreamGiveTheSameEstimates) {
+  const int domain = 52;
+  const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_determinism");
+  const RunSteps steps = StepsOf(RunConfig());
+  std::vector<std::vector<ObjectEstimate>> runs;
+  for (int r = 0; r < 2; ++r) {
+    EstimateListener listener(domain);
+    Subprocess est(Estimator(domain, "est52"), {}, dir + "/estimator" + std::to_string(r) + ".log");
+    ASSERT_TRUE(listener.WaitMatched()) << est.Output();
+    Subprocess pub(Publisher(domain, {"--seed", "4"}), {}, dir + "/publisher" + std::to_string(r) + ".log");
+    ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
+    ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
+    est.Signal(SIGINT);
+    EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
+    runs.push_back(listener.All());
+  }
+  const auto& a = runs[0];
+  const auto& b = runs[1];
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].step(), b[i].step());
+    EXPECT_EQ(a[i].mass(), b[i].mass());
+    EXPECT_EQ(a[i].com(), b[i].com());
+    EXPECT_EQ(a[i].grasp_right().position(), b[i].grasp_right().position());
+    EXPECT_EQ(a[i].grasp_left().rotation(), b[i].grasp_left().rotation());
+    EXPECT_EQ(a[i].mass_observable(), b[i].mass_observable());
+    EXPECT_EQ(a[i].com_observable(), b[i].com_observable());
+    EXPECT_EQ(a[i].residual_rms(), b[i].residual_rms());
+    EXPECT_EQ(a[i].window_samples(), b[i].window_samples());
+    EXPECT_EQ(a[i].message().to_string(), b[i].message().to_string());
+    // The covariance may differ in the last bits between processes (block order by address).
+    EXPECT_NEAR(a[i].mass_std(), b[i].mass_std(), 1e-9 * a[i].mass_std());
+  }
+  ExpectPaperBounds(a.back(), RunConfig());
+}
+
+TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
+  const int domain = 53;
+  const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_restart");
+  RunConfig config;
+  config.cycles = 2;
+  const RunSteps steps = StepsOf(config);
+  const std::uint64_t gate = steps.cycle_end[0] + 20;  // resting between the cycles
+  const std::string gate_file = dir + "/gate";
+  EstimateListener listener(domain);
+  auto first = std::make_unique<Subprocess>(Estimator(domain, "est53"), std::vector<std::pair<std::string, std::string>>{},
+                                            dir + "/estimator1.log");
+  ASSERT_TRUE(listener.WaitMatched()) << first->Output();
+  Subprocess pub(Publisher(domain, {"--cycles", "2", "--gate-step", std::to_string(gate), "--gate-file", gate_file}),
+                 {}, dir + "/publisher.log");
+  ASSERT_TRUE(WaitUntil([&] { return pub.Output().find("gate: waiting") != std::string::npos; }, 50s)) << pub.Output();
+  ASSERT_TRUE(WaitUntil([&] { return listener.Reached(gate - 20); }, 20s)) << first->Output();
+  const ObjectEstimate before_kill = listener.All().back();
+  ExpectPaperBounds(before_kill, config);  // the first cycle was enough for it
+
+  // Kill it hard in the middle of the run and start a new one.
+  first->Signal(SIGKILL);
+  ASSERT_EQ(ExitCode(*first, 10s), -SIGKILL);
+  Subprocess second(Estimator(domain, "est53b"), {}, dir + "/estimator2.log");
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const std::string out = second.Output();
+        return out.find("pivot/robot/state: 1 writer(s) matched") != std::string::npos &&
+               out.find("pivot/control/status: 1 writer(s) matched") != std::string::npos &&
+               out.find("pivot/control/plan (latched): 1 writer(s) matched") != std::string::npos;
+      },
+      30s))
+      << second.Output();
+  std::ofstream(gate_file) << "go\n";
+  ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << second.Output();
+  ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << second.Output();
+
+  std::vector<ObjectEstimate> after;
+  for (const auto& e : listener.All()) {
+    if (e.step() >= gate) after.push_back(e);
+  }
+  ASSERT_GT(after.size(), 50u);
+  // A fresh estimator: it starts from nothing (flagged), learns the plan from the latched topic,
+  // and after the second cycle meets the same bounds.
+  EXPECT_FALSE(after.front().mass_observable()) << after.front().message().to_string();
+  EXPECT_NE(second.Output().find("plan 'synthetic'"), std::string::npos) << second.Output();
+  ExpectPaperBounds(after.back(), config);
+  second.Signal(SIGINT);
+  EXPECT_EQ(ExitCode(second, 20s), 0) << second.Output();
+}
+
+}  // namespace
