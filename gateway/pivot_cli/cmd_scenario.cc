@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -126,6 +127,22 @@ struct Progress {
   bool state_seen = false;
 };
 
+// The recorder has readers for the controller's topics and data already flows through them, so
+// the plan result (a volatile event) written in answer to the plan is recorded too.
+bool RecorderReady(pivot::bag::Recorder& recorder) {
+  const auto topics = recorder.RecordedTopics();
+  for (const char* t : {"pivot/robot/state", "pivot/sim/ground_truth", "pivot/control/status",
+                        "pivot/control/plan_result"}) {
+    if (std::find(topics.begin(), topics.end(), t) == topics.end()) return false;
+  }
+  return recorder.counters().received.load() >= 20;
+}
+
+bool StatusFlowing(Progress& progress) {
+  std::lock_guard<std::mutex> lock(progress.mutex);
+  return progress.have_status;
+}
+
 int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
                 bool plots) {
   pivot::scenario::ScenarioSpec spec;
@@ -230,8 +247,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       break;
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-    if (!sent && plan_writer.MatchedReaders() > 0 &&
-        recorder.RecordedTopics().size() >= 3) {
+    if (!sent && plan_writer.MatchedReaders() > 0 && RecorderReady(recorder) && StatusFlowing(progress)) {
       plan_writer.Write(PlanFor(spec, plan_id));
       sent = true;
     }
