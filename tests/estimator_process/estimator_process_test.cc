@@ -77,6 +77,25 @@ std::vector<std::string> Publisher(int domain, const std::vector<std::string>& e
   return argv;
 }
 
+// The estimator's readers matched the publisher's writers (its own log says so).
+bool Subscribed(const Subprocess& est) {
+  const std::string out = est.Output();
+  return out.find("pivot/robot/state: 1 writer(s) matched") != std::string::npos &&
+         out.find("pivot/control/status: 1 writer(s) matched") != std::string::npos &&
+         out.find("pivot/control/plan (latched): 1 writer(s) matched") != std::string::npos;
+}
+
+// The publisher holds step 0 until the estimator is subscribed, so no sample is published
+// before both ends of both topics have matched (the publisher itself waits for its side).
+std::vector<std::string> Gated(const std::string& gate_file, std::vector<std::string> extra = {}) {
+  extra.insert(extra.end(), {"--gate-step", "0", "--gate-file", gate_file});
+  return extra;
+}
+void OpenGate(const Subprocess& est, const std::string& gate_file) {
+  ASSERT_TRUE(WaitUntil([&] { return Subscribed(est); }, 30s)) << est.Output();
+  std::ofstream(gate_file) << "go\n";
+}
+
 // Last step of the default run (the synthesizer's own timing, no IK needed).
 struct RunSteps {
   std::uint64_t pivot_start, pivot_end, last;
@@ -110,7 +129,8 @@ TEST(EstimatorProcess, IdentifiesTheBoxOfALivePivotRun) {
   EstimateListener listener(domain);
   Subprocess est(Estimator(domain, "est50"), {}, dir + "/estimator.log");
   ASSERT_TRUE(listener.WaitMatched()) << est.Output();
-  Subprocess pub(Publisher(domain), {}, dir + "/publisher.log");
+  Subprocess pub(Publisher(domain, Gated(dir + "/gate0")), {}, dir + "/publisher.log");
+  OpenGate(est, dir + "/gate0");
   ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
   ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
 
@@ -162,9 +182,10 @@ TEST(EstimatorProcess, NanAndSpikeSamplesAreRejectedWithoutCorruptingTheEstimate
   EstimateListener listener(domain);
   Subprocess est(Estimator(domain, "est51"), {}, dir + "/estimator.log");
   ASSERT_TRUE(listener.WaitMatched()) << est.Output();
-  Subprocess pub(Publisher(domain, {"--nan-step", std::to_string(steps.pivot_start + 100), "--spike-step",
-                                    std::to_string(mid), std::to_string(mid + 333)}),
+  Subprocess pub(Publisher(domain, Gated(dir + "/gate0", {"--nan-step", std::to_string(steps.pivot_start + 100),
+                                                          "--spike-step", std::to_string(mid), std::to_string(mid + 333)})),
                  {}, dir + "/publisher.log");
+  OpenGate(est, dir + "/gate0");
   ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
   ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
   const auto all = listener.All();
@@ -187,7 +208,9 @@ TEST(EstimatorProcess, TwoRunsOfTheSameStreamGiveTheSameEstimates) {
     EstimateListener listener(domain);
     Subprocess est(Estimator(domain, "est52"), {}, dir + "/estimator" + std::to_string(r) + ".log");
     ASSERT_TRUE(listener.WaitMatched()) << est.Output();
-    Subprocess pub(Publisher(domain, {"--seed", "4"}), {}, dir + "/publisher" + std::to_string(r) + ".log");
+    const std::string gate = dir + "/gate" + std::to_string(r);
+    Subprocess pub(Publisher(domain, Gated(gate, {"--seed", "4"})), {}, dir + "/publisher" + std::to_string(r) + ".log");
+    OpenGate(est, gate);
     ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
     ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
     est.Signal(SIGINT);
@@ -227,9 +250,12 @@ TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
   auto first = std::make_unique<Subprocess>(Estimator(domain, "est53"), std::vector<std::pair<std::string, std::string>>{},
                                             dir + "/estimator1.log");
   ASSERT_TRUE(listener.WaitMatched()) << first->Output();
-  Subprocess pub(Publisher(domain, {"--cycles", "2", "--gate-step", std::to_string(gate), "--gate-file", gate_file}),
+  Subprocess pub(Publisher(domain, Gated(dir + "/gate0", {"--cycles", "2", "--gate-step", std::to_string(gate),
+                                                          "--gate-file", gate_file})),
                  {}, dir + "/publisher.log");
-  ASSERT_TRUE(WaitUntil([&] { return pub.Output().find("gate: waiting") != std::string::npos; }, 50s)) << pub.Output();
+  OpenGate(*first, dir + "/gate0");
+  ASSERT_TRUE(WaitUntil([&] { return pub.Output().find("gate: waiting at step " + std::to_string(gate)) != std::string::npos; }, 50s))
+      << pub.Output();
   ASSERT_TRUE(WaitUntil([&] { return listener.Reached(gate - 20); }, 20s)) << first->Output();
   const ObjectEstimate before_kill = listener.All().back();
   ExpectPaperBounds(before_kill, config);  // the first cycle was enough for it
@@ -238,16 +264,7 @@ TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
   first->Signal(SIGKILL);
   ASSERT_EQ(ExitCode(*first, 10s), -SIGKILL);
   Subprocess second(Estimator(domain, "est53b"), {}, dir + "/estimator2.log");
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const std::string out = second.Output();
-        return out.find("pivot/robot/state: 1 writer(s) matched") != std::string::npos &&
-               out.find("pivot/control/status: 1 writer(s) matched") != std::string::npos &&
-               out.find("pivot/control/plan (latched): 1 writer(s) matched") != std::string::npos;
-      },
-      30s))
-      << second.Output();
-  std::ofstream(gate_file) << "go\n";
+  OpenGate(second, gate_file);
   ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << second.Output();
   ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << second.Output();
 

@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
   int wait_readers = 1;
   std::set<std::uint64_t> nan_steps, spike_steps;
   double spike_n = 5000.0;
-  std::uint64_t gate_step = 0;
-  std::string gate_file;
+  std::vector<std::uint64_t> gate_steps;
+  std::vector<std::string> gate_files;
   std::vector<double> com;
   int lead = 60;
   app.add_option("--domain", domain, "DDS domain id");
@@ -63,10 +63,14 @@ int main(int argc, char** argv) {
   app.add_option("--nan-step", nan_steps, "steps whose right wrist force x is NaN");
   app.add_option("--spike-step", spike_steps, "steps whose left wrist force gets a spike");
   app.add_option("--spike-n", spike_n, "spike size, N");
-  app.add_option("--gate-step", gate_step, "before this step, wait until --gate-file exists");
-  app.add_option("--gate-file", gate_file, "file that releases the gate");
+  app.add_option("--gate-step", gate_steps, "before these steps, wait until the matching --gate-file exists");
+  app.add_option("--gate-file", gate_files, "files that release the gates (one per --gate-step)");
   app.add_option("--lead", lead, "steps the stream may run ahead of the newest estimate (0: no pacing)");
   CLI11_PARSE(app, argc, argv);
+  if (gate_steps.size() != gate_files.size()) {
+    std::fprintf(stderr, "give one --gate-file per --gate-step\n");
+    return 2;
+  }
   if (com.size() == 3) config.com = Eigen::Vector3d(com[0], com[1], com[2]);
 
   try {
@@ -122,12 +126,13 @@ int main(int argc, char** argv) {
     SyntheticSample s;
     int published = 0;
     while (synth.Next(&s)) {
-      if (!gate_file.empty() && s.state.step == gate_step) {
-        std::printf("gate: waiting at step %llu for %s\n", static_cast<unsigned long long>(gate_step),
-                    gate_file.c_str());
+      for (std::size_t g = 0; g < gate_steps.size(); ++g) {
+        if (s.state.step != gate_steps[g]) continue;
+        std::printf("gate: waiting at step %llu for %s\n", static_cast<unsigned long long>(gate_steps[g]),
+                    gate_files[g].c_str());
         std::fflush(stdout);
-        while (!FileExists(gate_file)) std::this_thread::sleep_for(20ms);
-        std::printf("gate: released\n");
+        while (!FileExists(gate_files[g])) std::this_thread::sleep_for(20ms);
+        std::printf("gate: released at step %llu\n", static_cast<unsigned long long>(gate_steps[g]));
         std::fflush(stdout);
       }
       pace(s.state.step);

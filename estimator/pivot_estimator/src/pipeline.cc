@@ -14,6 +14,7 @@ bool PipelineOptions::IsValid(std::string* why) const {
   };
   if (update_every < 1) return fail("update_every must be >= 1 (steps per Update)");
   if (join_capacity < 1) return fail("join_capacity must be >= 1");
+  if (inertia_stencil_steps < 1) return fail("inertia_stencil_steps must be >= 1");
   if (max_pending < 0) return fail("max_pending must be >= 0");
   std::string sub;
   if (!adapter.IsValid(&sub)) return fail(sub);
@@ -118,7 +119,10 @@ void EstimatorPipeline::Process(const JoinedSample& pair, std::vector<EstimateOu
     ++counters_.skipped;  // no plan running: nothing to identify
     return;
   }
-  if (status.plan_id != plan_id_) StartPlan(status.plan_id);
+  if (status.plan_id != plan_id_) {
+    FlushDelay(out);  // the old plan's last samples, without look-ahead
+    StartPlan(status.plan_id);
+  }
   if (have_last_step_ && pair.state.step <= last_step_) {
     ++counters_.stale;
     return;
@@ -126,11 +130,102 @@ void EstimatorPipeline::Process(const JoinedSample& pair, std::vector<EstimateOu
   have_last_step_ = true;
   last_step_ = pair.state.step;
 
+  Delayed d;
+  d.step = pair.state.step;
+  d.stamp = pair.state.stamp;
   const PhaseMapping mapping = MapPhase(status, options_.adapter);
-  if (mapping.holding && estimator_) {
-    adapter_.Convert(pair.state, status, mapping, &sample_);
+  d.holding = mapping.holding && estimator_ != nullptr;
+  if (d.holding) adapter_.Convert(pair.state, status, mapping, &d.sample);
+  delay_.push_back(d);
+  // A sample is fed once h newer ones exist (the look-ahead of the central differences); the
+  // line keeps h fed ones as the look-back.
+  const std::size_t h = Lookahead();
+  while (next_ < delay_.size() && delay_.size() - 1 - next_ >= h) Feed(next_++, out);
+  while (next_ > h) {
+    delay_.pop_front();
+    --next_;
+  }
+}
+
+std::size_t EstimatorPipeline::Lookahead() const {
+  return options_.compensate_box_inertia ? static_cast<std::size_t>(options_.inertia_stencil_steps) : 0;
+}
+
+void EstimatorPipeline::FlushDelay(std::vector<EstimateOutput>* out) {
+  while (next_ < delay_.size()) Feed(next_++, out);
+  delay_.clear();
+  next_ = 0;
+}
+
+namespace {
+
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+Eigen::Isometry3d HandPose(const estimation::HandMeasurement& m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = m.position;
+  T.linear() = m.orientation.normalized().toRotationMatrix();
+  return T;
+}
+
+bool Finite(const estimation::Sample& s) {
+  for (const auto& m : s.hand) {
+    if (!m.position.allFinite() || !m.orientation.coeffs().allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool EstimatorPipeline::InertialWrench(std::size_t i, Eigen::Vector3d* force, Eigen::Vector3d* torque_about_right) const {
+  const std::size_t h = static_cast<std::size_t>(options_.inertia_stencil_steps);
+  if (!options_.compensate_box_inertia || i < h || i + h >= delay_.size()) return false;
+  const Delayed& m = delay_[i - h];
+  const Delayed& c = delay_[i];
+  const Delayed& p = delay_[i + h];
+  if (!(m.holding && c.holding && p.holding) || m.step + h != c.step || c.step + h != p.step) return false;
+  if (!Finite(m.sample) || !Finite(c.sample) || !Finite(p.sample)) return false;
+  const double dt = 0.5 * (p.stamp - m.stamp);
+  if (!(dt > 0.0)) return false;
+  const estimation::ObjectParameters& est = estimator_->estimate();
+  const estimation::EstimationModel& model = estimator_->model();
+  auto box = [&](const Delayed& d) {
+    return estimation::BoxPoseFromHands(model, HandPose(d.sample.hand[0]), HandPose(d.sample.hand[1]), est.grasp);
+  };
+  const Eigen::Isometry3d Bm = box(m), Bc = box(c), Bp = box(p);
+  // Central differences of the box motion the kinematics report (the hands hold it rigidly).
+  const Eigen::Vector3d a = (Bp * est.com - 2.0 * (Bc * est.com) + Bm * est.com) / (dt * dt);
+  const Eigen::Vector3d w = LogRotation(Bp.linear() * Bm.linear().transpose()) / (2.0 * dt);
+  const Eigen::Vector3d alpha =
+      (LogRotation(Bp.linear() * Bc.linear().transpose()) - LogRotation(Bc.linear() * Bm.linear().transpose())) / (dt * dt);
+  // Inertia about the CoM: a uniform box of the estimated mass (not identified).
+  const double M = est.mass;
+  const double dx = model.box_dx, dy = model.box_dy, dz = model.box_dz;
+  const Eigen::Vector3d I_diag = M / 12.0 * Eigen::Vector3d(dy * dy + dz * dz, dx * dx + dz * dz, dx * dx + dy * dy);
+  const Eigen::Matrix3d I_W = Bc.linear() * I_diag.asDiagonal() * Bc.linear().transpose();
+  // d'Alembert: -M a at the CoM and -(I alpha + w x I w) make the static balance hold.
+  const Eigen::Vector3d f = -M * a;
+  const Eigen::Vector3d p_g = Bc * est.com;
+  *force = f;
+  *torque_about_right = (p_g - c.sample.hand[0].position).cross(f) - (I_W * alpha + w.cross(I_W * w));
+  return force->allFinite() && torque_about_right->allFinite();
+}
+
+void EstimatorPipeline::Feed(std::size_t i, std::vector<EstimateOutput>* out) {
+  Delayed& d = delay_[i];
+  if (d.holding && estimator_) {
+    estimation::Sample s = d.sample;
+    Eigen::Vector3d f, tau;
+    if (InertialWrench(i, &f, &tau)) {
+      s.hand[0].force += f;
+      s.hand[0].torque += tau;
+      ++counters_.compensated;
+    }
     std::string why;
-    if (estimator_->AddSample(sample_, &why)) {
+    if (estimator_->AddSample(s, &why)) {
       ++counters_.samples;
       ++plan_samples_;
       ++samples_since_update_;
@@ -138,20 +233,19 @@ void EstimatorPipeline::Process(const JoinedSample& pair, std::vector<EstimateOu
     } else {
       ++counters_.rejected;
       if (counters_.rejected <= 10 || counters_.rejected % 100 == 0) {
-        Note("step " + std::to_string(pair.state.step) + " rejected (" +
-             std::to_string(counters_.rejected) + " so far): " + why);
+        Note("step " + std::to_string(d.step) + " rejected (" + std::to_string(counters_.rejected) +
+             " so far): " + why);
       }
       last_rejection_ = why;
     }
   } else {
     ++counters_.skipped;
   }
-
-  const std::uint64_t block = pair.state.step / static_cast<std::uint64_t>(options_.update_every);
+  const std::uint64_t block = d.step / static_cast<std::uint64_t>(options_.update_every);
   if (!have_block_ || block != last_block_) {
     have_block_ = true;
     last_block_ = block;
-    Emit(pair, out);
+    Emit(d.step, d.stamp, out);
   }
 }
 
@@ -164,10 +258,10 @@ std::string Truncated(std::string s, std::size_t n) {
 
 }  // namespace
 
-void EstimatorPipeline::Emit(const JoinedSample& pair, std::vector<EstimateOutput>* out) {
+void EstimatorPipeline::Emit(std::uint64_t step, double stamp, std::vector<EstimateOutput>* out) {
   EstimateOutput e;
-  e.step = pair.state.step;
-  e.stamp = pair.state.stamp;
+  e.step = step;
+  e.stamp = stamp;
   e.plan_id = plan_id_;
   const estimation::EstimatorOptions& o = options_.estimator;
   // Prior std until a covariance exists.

@@ -218,7 +218,7 @@ TEST(Pipeline, NoPlanNoEstimatorAndStaleStepsAreDropped) {
   EstimatorPipeline q(Robot(), PipelineOptions());
   std::vector<EstimateOutput> o2;
   q.AddPlan(broken, &o2);
-  for (int i = 0; i < 25; ++i) {
+  for (int i = 0; i < 30; ++i) {  // samples 0..21 fed (8 steps of look-ahead)
     StatusInput st = run.samples[i].status;
     st.plan_id = "broken";
     q.AddState(run.samples[i].state, &o2);
@@ -227,6 +227,65 @@ TEST(Pipeline, NoPlanNoEstimatorAndStaleStepsAreDropped) {
   ASSERT_EQ(o2.size(), 2u);
   EXPECT_FALSE(o2[0].valid);
   EXPECT_NE(o2[0].message.find("unusable"), std::string::npos) << o2[0].message;
+}
+
+TEST(Pipeline, InertiaCompensationRemovesTheBiasOfTheBoxDynamics) {
+  // The paper run with the box's inertial forces in the hand forces (RunConfig default), fed
+  // with and without the d'Alembert compensation; and the quasi-static run without it.
+  const SynthRun& run = PaperRun();
+  ASSERT_TRUE(run.config.dynamics);
+  PipelineOptions off;
+  off.compensate_box_inertia = false;
+  EstimatorPipeline with(Robot(), PipelineOptions()), without(Robot(), off);
+  const EstimateOutput a = Feed(&with, run, run.config.plan).back();
+  const EstimateOutput b = Feed(&without, run, run.config.plan).back();
+  const double err_with = std::abs(a.params.mass - run.config.mass) / run.config.mass;
+  const double err_without = std::abs(b.params.mass - run.config.mass) / run.config.mass;
+  std::printf("mass error with compensation %.2f %%, without %.2f %%; CoM z %.3f vs %.3f (truth %.3f)\n",
+              100 * err_with, 100 * err_without, a.params.com.z(), b.params.com.z(), run.config.com.z());
+  EXPECT_LT(err_with, 0.03);
+  EXPECT_LT(err_with, err_without);
+  EXPECT_GT(with.counters().compensated, run.samples.size() * 3 / 4);
+  EXPECT_EQ(without.counters().compensated, 0u);
+  // Same-length output (the look-ahead only delays the last samples).
+  EXPECT_GE(with.counters().samples + 8, without.counters().samples);
+}
+
+TEST(Pipeline, AccuracyOverSeedsWithAndWithoutBoxDynamics) {
+  // Matched model (compensation exactly when the data have the box's inertial forces): the
+  // paper bounds for every seed. Mismatched: printed for the README (the bias is the point).
+  for (int dyn = 0; dyn < 2; ++dyn) {
+    for (int comp = 0; comp < 2; ++comp) {
+      for (int seed = 1; seed <= 6; ++seed) {
+        RunConfig c;
+        c.dynamics = dyn == 1;
+        c.seed = static_cast<std::uint32_t>(seed);
+        PipelineOptions o;
+        o.compensate_box_inertia = comp == 1;
+        RunSynthesizer synth(Robot(), c);
+        EstimatorPipeline p(Robot(), o);
+        std::vector<EstimateOutput> out;
+        p.AddPlan(c.plan, &out);
+        SyntheticSample s;
+        while (synth.Next(&s)) {
+          p.AddState(s.state, &out);
+          p.AddStatus(s.status, &out);
+        }
+        const auto& e = out.back();
+        double g = 0;
+        for (int h = 0; h < 2; ++h) g = std::max(g, (e.params.grasp[h].contact_point - c.grasp[h].contact_point).norm());
+        std::printf("dynamics %d compensation %d seed %d: mass %+.2f %%, CoM horizontal %.1f mm, z %.3f, grasp %.2f mm\n",
+                    dyn, comp, seed, 100 * (e.params.mass - c.mass) / c.mass,
+                    1e3 * (e.params.com - c.com).head<2>().norm(), e.params.com.z(), 1e3 * g);
+        if (dyn == comp) {
+          EXPECT_NEAR(e.params.mass, c.mass, 0.03 * c.mass) << "seed " << seed << " dynamics " << dyn;
+          EXPECT_LT((e.params.com - c.com).head<2>().norm(), 0.01) << "seed " << seed;
+          EXPECT_LT(g, 0.005) << "seed " << seed;
+          EXPECT_TRUE(e.mass_observable && e.com_observable) << e.message;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

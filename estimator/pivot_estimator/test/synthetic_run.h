@@ -38,10 +38,9 @@ struct RunConfig {
   double rest_after_s = 1.0;
   double squeeze_n = 25.0;
   double rest_lift_n = 3.0;  // upward force of each hand while the box rests
-  // Include the box's inertial forces in the balance. Default off: the brief's run is
-  // quasi-static (hand forces from the static moment balance about nu); with them the
-  // estimator, whose model is static, is biased (see README.md).
-  bool dynamics = false;
+  // Include the box's inertial forces in the balance (physically consistent; the default).
+  // Off: quasi-static hand forces (the static moment balance about nu).
+  bool dynamics = true;
   double force_std_n = 1.0;  // wrist force noise per axis [N]
   double torque_std_nm = 0.02;
   std::uint32_t seed = 1;

@@ -13,10 +13,11 @@
 //  * plan_id differs from the current plan: a new estimation::Estimator for that plan's box
 //    (a full reset: window, marginal prior, update count); step order restarts with it.
 //  * a pair not newer than the last processed step of the same plan is dropped (stale).
-//  * MapPhase: while the hands hold the box, SampleAdapter -> Estimator::AddSample (a rejected
-//    sample is counted and changes nothing); otherwise skipped.
-//  * Every time the step enters a new block of update_every steps (floor(step / update_every)
-//    changes), Estimator::Update runs (unless nothing changed since the last Update and its
+//  * MapPhase: while the hands hold the box, SampleAdapter; the sample waits
+//    inertia_stencil_steps in a delay line (look-ahead of the inertia compensation), then
+//    Estimator::AddSample (a rejected sample is counted and changes nothing); otherwise skipped.
+//  * Every time the fed sample's step enters a new block of update_every steps
+//    (floor(step / update_every) changes), Estimator::Update runs (unless nothing changed since the last Update and its
 //    covariance is current: then the last estimate is repeated) and one EstimateOutput is
 //    emitted, stamped with the step and stamp of this sample (every sample up to it was seen).
 // The output depends only on the sequence of pairs and plans, never on arrival timing, so a
@@ -45,6 +46,16 @@ struct PipelineOptions {
   int join_capacity = 64;
   // Pairs kept while their plan has not arrived. Default 2000 (10 s).
   int max_pending = 2000;
+  // Box inertia (d'Alembert) compensation. The estimator's model is static; at the paper's
+  // primitive speeds (5 deg in 1 s) the box's inertial moment about nu is ~15 % of the gravity
+  // moment at the incline's peak acceleration and, being correlated with the tilt, biases M
+  // and the CoM height (+6 % mass on the synthetic paper run). With this on, each holding
+  // sample's right-hand wrench gets the inertial wrench -M a_g at the CoM and
+  // -(I alpha + w x I w), from central differences of the box pose the kinematics give (hand
+  // poses and the current grasp-offset estimate) over +-inertia_stencil_steps, and the current
+  // mass/CoM estimate (I: uniform box of that mass). Costs a delay of inertia_stencil_steps.
+  bool compensate_box_inertia = true;
+  int inertia_stencil_steps = 8;  // 40 ms each side
   // Optional: called with one line for notable events (plan switch, first rejection ...).
   std::function<void(const std::string&)> on_note;
   bool IsValid(std::string* why) const;
@@ -52,7 +63,7 @@ struct PipelineOptions {
 
 // One pivot/estimator/object message, as plain C++.
 struct EstimateOutput {
-  std::uint64_t step = 0;  // newest step seen when the estimate was made
+  std::uint64_t step = 0;  // newest sample fed to the estimator (all before it were seen)
   double stamp = 0.0;
   std::string plan_id;
   bool valid = false;      // the last Update solved (values are the current solution)
@@ -77,6 +88,7 @@ struct PipelineCounters {
   std::uint64_t stale = 0;     // pairs not newer than the last processed step
   std::uint64_t no_plan = 0;   // pairs dropped while waiting for their plan
   std::uint64_t updates = 0;   // Estimator::Update calls
+  std::uint64_t compensated = 0;  // samples fed with the inertial wrench added
   std::uint64_t estimates = 0; // EstimateOutputs emitted
 };
 
@@ -105,7 +117,18 @@ class EstimatorPipeline {
   void DrainPending(std::vector<EstimateOutput>* out);
   void Process(const JoinedSample& pair, std::vector<EstimateOutput>* out);
   void StartPlan(const std::string& plan_id);
-  void Emit(const JoinedSample& pair, std::vector<EstimateOutput>* out);
+  // One joined sample of the current plan, converted when holding.
+  struct Delayed {
+    std::uint64_t step = 0;
+    double stamp = 0.0;
+    bool holding = false;
+    estimation::Sample sample;
+  };
+  std::size_t Lookahead() const;
+  void Feed(std::size_t i, std::vector<EstimateOutput>* out);
+  void FlushDelay(std::vector<EstimateOutput>* out);
+  bool InertialWrench(std::size_t i, Eigen::Vector3d* force, Eigen::Vector3d* torque_about_right) const;
+  void Emit(std::uint64_t step, double stamp, std::vector<EstimateOutput>* out);
   void Note(const std::string& line) const;
 
   const robot_model::Model& model_;
@@ -127,7 +150,8 @@ class EstimatorPipeline {
   bool have_summary_ = false;
   bool covariance_current_ = false;
   estimation::EstimateSummary summary_;
-  estimation::Sample sample_;
+  std::deque<Delayed> delay_;  // look-back (fed) + look-ahead (not yet fed) samples
+  std::size_t next_ = 0;       // index in delay_ of the next sample to feed
   std::string last_rejection_;
   PipelineCounters counters_;
 };
