@@ -29,3 +29,7 @@ pivot_test(pivot_estimator_unit_test
   SOURCES test/sample_adapter_test.cc test/pipeline_test.cc
   LIBS pivot_estimator_core pivot_estimator_synth
   LABELS unit TIMEOUT 120)
+
+add_executable(bench_pivot_estimator bench/bench_pivot_estimator.cc)
+target_link_libraries(bench_pivot_estimator PRIVATE pivot_estimator_core pivot_estimator_synth benchmark::benchmark)
+pivot_strict(bench_pivot_estimator)

@@ -1,4 +1,4 @@
-# pivot_estimator across processes (domains 50-53): a synthetic pivot run published on DDS by
+# pivot_estimator across processes (domains 50-55): a synthetic pivot run published on DDS by
 # estimator_synth_publisher, the real pivot_estimator subscribed.
 add_executable(estimator_synth_publisher synth_pivot_publisher.cc)
 target_link_libraries(estimator_synth_publisher PRIVATE pivot_estimator_synth pivot_estimator_idl pivot_mesh)
@@ -8,4 +8,4 @@ pivot_test(estimator_process_test
   SOURCES estimator_process_test.cc
   LIBS pivot_test_support pivot_estimator_synth pivot_mesh
   LABELS multiprocess TIMEOUT 240)
-add_dependencies(estimator_process_test pivot_estimator estimator_synth_publisher)
+add_dependencies(estimator_process_test pivot_estimator estimator_synth_publisher pivot)

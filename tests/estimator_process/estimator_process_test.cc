@@ -1,5 +1,5 @@
 // pivot_estimator as a process: a synthetic pivot run on DDS in, pivot/estimator/object out.
-// Domains 50-53 (tests/README.md).
+// Domains 50-55 (tests/README.md).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -280,6 +280,80 @@ TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
   ExpectPaperBounds(after.back(), config);
   second.Signal(SIGINT);
   EXPECT_EQ(ExitCode(second, 20s), 0) << second.Output();
+}
+
+void ExpectSameEstimates(const std::vector<ObjectEstimate>& a, const std::vector<ObjectEstimate>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].step(), b[i].step());
+    EXPECT_EQ(a[i].stamp(), b[i].stamp());
+    EXPECT_EQ(a[i].mass(), b[i].mass());
+    EXPECT_EQ(a[i].com(), b[i].com());
+    EXPECT_EQ(a[i].grasp_right().position(), b[i].grasp_right().position());
+    EXPECT_EQ(a[i].grasp_left().rotation(), b[i].grasp_left().rotation());
+    EXPECT_EQ(a[i].mass_observable(), b[i].mass_observable());
+    EXPECT_EQ(a[i].com_observable(), b[i].com_observable());
+    EXPECT_EQ(a[i].residual_rms(), b[i].residual_rms());
+    EXPECT_EQ(a[i].window_samples(), b[i].window_samples());
+    EXPECT_EQ(a[i].samples_rejected(), b[i].samples_rejected());
+    EXPECT_EQ(a[i].message().to_string(), b[i].message().to_string());
+    EXPECT_NEAR(a[i].mass_std(), b[i].mass_std(), 1e-9 * a[i].mass_std());
+  }
+}
+
+TEST(EstimatorProcess, AReplayOfTheRecordedStateAndStatusGivesTheSameEstimates) {
+  const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_replay");
+  const std::string file = dir + "/run.mcap";
+  const RunSteps steps = StepsOf(RunConfig());
+  const std::vector<std::string> topics = {"pivot/robot/state", "pivot/control/status", "pivot/control/plan"};
+  std::vector<ObjectEstimate> live, replayed;
+  {
+    // Domain 54: a live run, its inputs recorded.
+    const int domain = 54;
+    EstimateListener listener(domain);
+    Subprocess est(Estimator(domain, "est54"), {}, dir + "/estimator_live.log");
+    ASSERT_TRUE(listener.WaitMatched()) << est.Output();
+    Subprocess recorder({"pivot", "--domain", std::to_string(domain), "record", "-o", file, "--topics", topics[0],
+                         topics[1], topics[2]},
+                        {}, dir + "/recorder.log");
+    Subprocess pub(Publisher(domain, Gated(dir + "/gate0", {"--wait-readers", "2"})), {}, dir + "/publisher.log");
+    ASSERT_TRUE(WaitUntil(
+        [&] {
+          const std::string out = recorder.Output();
+          for (const auto& t : topics) {
+            if (out.find("recording " + t) == std::string::npos) return false;
+          }
+          return true;
+        },
+        60s))
+        << recorder.Output();
+    OpenGate(est, dir + "/gate0");
+    ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << est.Output();
+    ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
+    recorder.Signal(SIGINT);
+    ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();  // 0: nothing dropped or lost
+    est.Signal(SIGINT);
+    EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
+    live = listener.All();
+  }
+  {
+    // Domain 55: the recording replayed into a fresh estimator.
+    const int domain = 55;
+    EstimateListener listener(domain);
+    Subprocess est(Estimator(domain, "est55"), {}, dir + "/estimator_replay.log");
+    ASSERT_TRUE(listener.WaitMatched()) << est.Output();
+    const auto replay = pivot::testing::RunCommand(
+        {"pivot", "--domain", std::to_string(domain), "replay", file, "--rate", "0.5", "--min-readers", "1", "--wait", "30"},
+        {}, 60s);
+    ASSERT_EQ(replay.exit_code, 0) << replay.output;
+    ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << est.Output();
+    est.Signal(SIGINT);
+    EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
+    replayed = listener.All();
+  }
+  ExpectSameEstimates(live, replayed);
+  ExpectPaperBounds(replayed.back(), RunConfig());
 }
 
 }  // namespace

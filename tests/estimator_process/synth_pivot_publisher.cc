@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
                     gate_files[g].c_str());
         std::fflush(stdout);
         while (!FileExists(gate_files[g])) std::this_thread::sleep_for(20ms);
+        plan_w.Write(plan);  // again, for readers that joined since (a recorder is volatile)
         std::printf("gate: released at step %llu\n", static_cast<unsigned long long>(gate_steps[g]));
         std::fflush(stdout);
       }
