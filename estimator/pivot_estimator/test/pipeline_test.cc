@@ -288,5 +288,38 @@ TEST(Pipeline, AccuracyOverSeedsWithAndWithoutBoxDynamics) {
   }
 }
 
+TEST(Pipeline, HeavierOffCentreBoxWithGraspsThreeCentimetresOff) {
+  // The second case: 6 kg, CoM off-centre, both grasps 3 cm off the nominal points;
+  // the plan still says the paper's nominal 3 kg box.
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+  SCOPED_TRACE(seed);
+  RunConfig c;
+  c.mass = 6.0;
+  c.com = Eigen::Vector3d(0.03, 0.04, 0.55);
+  c.plan.box_mass = 3.0;
+  c.grasp[0].contact_point += Eigen::Vector3d(0.03, 0.0, 0.0);
+  c.grasp[1].contact_point += Eigen::Vector3d(-0.01, 0.0, 0.028);
+  c.seed = seed;
+  RunSynthesizer synth(Robot(), c);
+  EstimatorPipeline p(Robot(), PipelineOptions());
+  std::vector<EstimateOutput> out;
+  p.AddPlan(c.plan, &out);
+  SyntheticSample s;
+  while (synth.Next(&s)) {
+    p.AddState(s.state, &out);
+    p.AddStatus(s.status, &out);
+  }
+  const EstimateOutput& e = out.back();
+  double g = 0;
+  for (int h = 0; h < 2; ++h) g = std::max(g, (e.params.grasp[h].contact_point - c.grasp[h].contact_point).norm());
+  std::printf("mass %.4f kg (truth 6), CoM (%.4f, %.4f, %.4f), grasp error %.2f mm: %s\n", e.params.mass,
+              e.params.com.x(), e.params.com.y(), e.params.com.z(), 1e3 * g, e.message.c_str());
+  EXPECT_NEAR(e.params.mass, c.mass, 0.03 * c.mass);
+  EXPECT_LT((e.params.com - c.com).head<2>().norm(), 0.01);
+  EXPECT_LT(g, 0.005);
+  EXPECT_TRUE(e.mass_observable && e.com_observable && e.grasp_observable[0] && e.grasp_observable[1]) << e.message;
+  }
+}
+
 }  // namespace
 }  // namespace pivot::pivot_estimator
