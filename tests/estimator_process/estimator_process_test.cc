@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include <pivot_idl/estimatorPubSubTypes.h>
 
@@ -33,8 +34,7 @@ const pivot::robot_model::Model& Robot() {
 // Collects every ObjectEstimate of the domain.
 class EstimateListener {
  public:
-  explicit EstimateListener(int domain)
-      : node_(pivot::mesh::Node::Options::For("estimator_process_test", domain)) {
+  explicit EstimateListener(int domain) : node_(OptionsFor(domain, this)) {
     reader_ = &node_.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
         "pivot/estimator/object", pivot::mesh::profile::kStream,
         [this](const ObjectEstimate& e, const pivot::mesh::SampleMeta&) {
@@ -43,6 +43,11 @@ class EstimateListener {
         });
   }
   pivot::mesh::Node& node() { return node_; }
+  // Topics of every endpoint seen in discovery (this process's and the others').
+  std::set<std::string> Topics() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return topics_;
+  }
   // The estimator's writer matched: from now on no estimate is missed (volatile reader).
   bool WaitMatched() const { return reader_->WaitForWriters(1, std::chrono::seconds(30)); }
   std::vector<ObjectEstimate> All() const {
@@ -55,10 +60,20 @@ class EstimateListener {
   }
 
  private:
-  pivot::mesh::Node node_;
-  pivot::mesh::ReaderBase* reader_ = nullptr;
+  static pivot::mesh::Node::Options OptionsFor(int domain, EstimateListener* self) {
+    auto o = pivot::mesh::Node::Options::For("estimator_process_test", domain);
+    o.on_discovery = [self](const pivot::mesh::DiscoveredEndpoint& e) {
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      self->topics_.insert(e.topic);
+    };
+    return o;
+  }
+  // Declared before the node: its DDS threads call back into them until it is destroyed.
   mutable std::mutex mutex_;
   std::vector<ObjectEstimate> all_;
+  std::set<std::string> topics_;
+  pivot::mesh::Node node_;
+  pivot::mesh::ReaderBase* reader_ = nullptr;
 };
 
 int ExitCode(Subprocess& p, std::chrono::milliseconds timeout) {
@@ -169,6 +184,10 @@ TEST(EstimatorProcess, IdentifiesTheBoxOfALivePivotRun) {
   EXPECT_TRUE(WaitUntil([&] { return counter("samples") > 2000 && counter("updates") > 100; }, 20s))
       << "samples " << counter("samples") << ", updates " << counter("updates");
   EXPECT_EQ(counter("rejected"), 0u);
+  // It works from sensors and kinematics only: no endpoint on the simulator's truth.
+  const auto topics = listener.Topics();
+  EXPECT_TRUE(topics.count("pivot/robot/state") && topics.count("pivot/estimator/object"));
+  EXPECT_EQ(topics.count("pivot/sim/ground_truth"), 0u);
   est.Signal(SIGINT);
   EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
 }

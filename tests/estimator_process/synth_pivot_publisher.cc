@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   try {
     const auto model = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
     RunSynthesizer synth(model, config);
+    std::atomic<long long> newest_estimate{-1};  // before the node: its DDS threads write it
     pivot::mesh::Node node(pivot::mesh::Node::Options::For("estimator_synth_publisher", domain));
     auto& plan_w = node.CreateWriter<pivot::control::PivotPlanPubSubType>("pivot/control/plan",
                                                                           pivot::mesh::profile::kLatched);
@@ -83,7 +84,6 @@ int main(int argc, char** argv) {
                                                                           pivot::mesh::profile::kStream);
     auto& status_w = node.CreateWriter<pivot::control::ControlStatusPubSubType>("pivot/control/status",
                                                                                 pivot::mesh::profile::kStream);
-    std::atomic<long long> newest_estimate{-1};
     auto& estimates = node.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
         "pivot/estimator/object", pivot::mesh::profile::kStream,
         [&](const pivot::estimator::ObjectEstimate& e, const pivot::mesh::SampleMeta&) {
