@@ -130,6 +130,15 @@ void ExpectPaperBounds(const ObjectEstimate& e, const RunConfig& c) {
   EXPECT_NEAR(e.mass(), c.mass, 0.03 * c.mass);
   EXPECT_LT(std::hypot(e.com()[0] - c.com.x(), e.com()[1] - c.com.y()), 0.01)
       << "CoM (" << e.com()[0] << ", " << e.com()[1] << ")";
+  // Grasp offsets: contact point minus the nominal grasp point, within 5 mm of the truth.
+  const auto model = pivot::pivot_estimator::ModelForPlan(c.plan);
+  const pivot::estimator::GraspOffset* g[2] = {&e.grasp_right(), &e.grasp_left()};
+  for (int h = 0; h < 2; ++h) {
+    const Eigen::Vector3d truth = c.grasp[h].contact_point - model.NominalContactPoint(static_cast<pivot::estimation::Hand>(h));
+    const Eigen::Vector3d est(g[h]->position()[0], g[h]->position()[1], g[h]->position()[2]);
+    EXPECT_TRUE(g[h]->observable()) << h;
+    EXPECT_LT((est - truth).norm(), 0.005) << "hand " << h << ": " << est.transpose() << " vs " << truth.transpose();
+  }
   std::printf("step %llu: mass %.4f +- %.4f kg, CoM (%.4f, %.4f, %.4f), rms %.2f, window %d, rejected %llu: %s\n",
               static_cast<unsigned long long>(e.step()), e.mass(), e.mass_std(), e.com()[0], e.com()[1], e.com()[2],
               e.residual_rms(), static_cast<int>(e.window_samples()),

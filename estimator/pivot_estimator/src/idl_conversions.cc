@@ -47,9 +47,9 @@ void FromIdl(const pivot::control::PivotPlan& msg, PlanInfo* out) {
 }
 
 namespace {
-void GraspToIdl(const estimation::GraspOffset& g, const Eigen::Matrix<double, 6, 1>& std,
-                bool observable, pivot::estimator::GraspOffset* out) {
-  Set3(g.contact_point, &out->position());
+void GraspToIdl(const estimation::GraspOffset& g, const Eigen::Vector3d& nominal,
+                const Eigen::Matrix<double, 6, 1>& std, bool observable, pivot::estimator::GraspOffset* out) {
+  Set3(g.contact_point - nominal, &out->position());
   Set3(g.rotation, &out->rotation());
   Set3(std.head<3>(), &out->position_std());
   Set3(std.tail<3>(), &out->rotation_std());
@@ -67,8 +67,8 @@ void ToIdl(const EstimateOutput& e, pivot::estimator::ObjectEstimate* out) {
   Set3(e.params.com, &out->com());
   Set3(e.std.com, &out->com_std());
   out->com_observable(e.com_observable);
-  GraspToIdl(e.params.grasp[0], e.std.grasp[0], e.grasp_observable[0], &out->grasp_right());
-  GraspToIdl(e.params.grasp[1], e.std.grasp[1], e.grasp_observable[1], &out->grasp_left());
+  GraspToIdl(e.params.grasp[0], e.nominal_contact[0], e.std.grasp[0], e.grasp_observable[0], &out->grasp_right());
+  GraspToIdl(e.params.grasp[1], e.nominal_contact[1], e.std.grasp[1], e.grasp_observable[1], &out->grasp_left());
   out->residual_rms(e.residual_rms);
   out->window_samples(e.window_samples);
   out->solve_time_ms(e.solve_time_ms);

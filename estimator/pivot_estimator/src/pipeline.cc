@@ -292,6 +292,9 @@ void EstimatorPipeline::Emit(std::uint64_t step, double stamp, std::vector<Estim
   const estimation::EstimateSummary& s = summary_;
   e.valid = s.status == EstimateStatus::kOk;
   e.params = s.estimate;
+  for (int h = 0; h < 2; ++h) {
+    e.nominal_contact[h] = estimator_->model().NominalContactPoint(static_cast<estimation::Hand>(h));
+  }
   if (s.covariance_available) {
     e.std = s.std;
     e.mass_observable = s.excited.mass;

@@ -13,6 +13,9 @@ namespace pivot::pivot_estimator {
 void FromIdl(const pivot::robot::RobotState& msg, StateInput* out);
 void FromIdl(const pivot::control::ControlStatus& msg, StatusInput* out);
 void FromIdl(const pivot::control::PivotPlan& msg, PlanInfo* out);
+// Grasp offsets as the IDL and the run summary read them: position = contact point minus the
+// plan's nominal grasp point (box frame), rotation = the rotation vector of the hand frame
+// relative to its nominal grasp frame.
 void ToIdl(const EstimateOutput& e, pivot::estimator::ObjectEstimate* out);
 
 // Reverse directions (synthetic publishers in tests). Fields the estimator does not read are

@@ -68,6 +68,9 @@ struct EstimateOutput {
   std::string plan_id;
   bool valid = false;      // the last Update solved (values are the current solution)
   estimation::ObjectParameters params;  // current values (also for unobservable parameters)
+  // The plan's nominal contact points (box frame): ObjectEstimate's grasp position is
+  // params.grasp[h].contact_point minus this (the offset from the nominal grasp point).
+  std::array<Eigen::Vector3d, 2> nominal_contact = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   // Posterior std where the covariance is available, else the prior std of the options.
   estimation::ParameterStd std;
   bool mass_observable = false;
