@@ -7,5 +7,9 @@ pivot_strict(estimator_synth_publisher)
 pivot_test(estimator_process_test
   SOURCES estimator_process_test.cc
   LIBS pivot_test_support pivot_estimator_synth pivot_mesh
-  LABELS multiprocess TIMEOUT 240)
-add_dependencies(estimator_process_test pivot_estimator estimator_synth_publisher pivot)
+  LABELS multiprocess TIMEOUT 180)
+add_dependencies(estimator_process_test pivot_estimator estimator_synth_publisher)
+# The replay test uses `pivot record` / `pivot replay` (gateway/pivot_cli, added before tests/).
+if(TARGET pivot)
+  add_dependencies(estimator_process_test pivot)
+endif()
