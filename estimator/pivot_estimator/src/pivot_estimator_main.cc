@@ -106,9 +106,10 @@ class EstimatorService : public Service {
 
   int Run(ServiceContext& c) override {
     const auto& po = options_.pipeline;
-    spdlog::info("window {} s, decimation {}, update every {} steps, grasp counts above {} N",
+    spdlog::info("window {} s, decimation {}, update every {} steps, grasp counts above {} N, inertia compensation {}",
                  po.estimator.window_duration_s, po.estimator.decimation, po.update_every,
-                 po.adapter.min_grasp_force_n);
+                 po.adapter.min_grasp_force_n,
+                 po.compensate_box_inertia ? "+-" + std::to_string(po.inertia_stencil_steps) + " steps" : "off");
     std::deque<Input> batch;
     std::vector<EstimateOutput> out;
     pivot::estimator::ObjectEstimate msg;
@@ -225,8 +226,14 @@ int main(int argc, char** argv) {
   app.add_option("--decimation", po.estimator.decimation, "keep every N-th accepted sample in the window (default 4)");
   app.add_option("--min-grasp-force", po.adapter.min_grasp_force_n,
                  "PHASE_GRASP samples count once both normal forces exceed this, N (default 10)");
+  bool no_inertia = false;
+  app.add_flag("--no-inertia-compensation", no_inertia,
+               "feed the wrenches as measured (for quasi-static data); default: remove the box's inertial wrench");
+  app.add_option("--inertia-stencil", po.inertia_stencil_steps,
+                 "steps each side of the central differences of the box motion (default 8 = 40 ms)");
   app.add_option("--urdf", options.urdf, "robot model (default sim/models/hrp2.urdf)");
   CLI11_PARSE(app, argc, argv);
+  po.compensate_box_inertia = !no_inertia;
   std::string why;
   if (!po.IsValid(&why)) {
     std::fprintf(stderr, "pivot_estimator: %s\n", why.c_str());
