@@ -43,6 +43,11 @@ std::string Num(double v) {
   return buf;
 }
 
+// Sim time at which a scene's plan starts: late enough that the processes have met and the
+// plan has arrived (about 1 s of wall time at RTF 2), fixed so that a lockstep scene repeats
+// exactly. Until then the robot stands.
+constexpr double kPlanStartTime = 5.0;
+
 // The scene's `sequence:` as a plan message. Items go through unchanged (an unknown vertex or
 // a NaN angle included): refusing a bad plan is the controller's job, and a scene may test it.
 ctl::PivotPlan PlanFor(const pivot::scenario::ScenarioSpec& spec, const std::string& id) {
@@ -53,6 +58,7 @@ ctl::PivotPlan PlanFor(const pivot::scenario::ScenarioSpec& spec, const std::str
   plan.box_pose(spec.box.pose);
   plan.grasp_height(spec.grasp.height);
   plan.grasp_force(spec.grasp.force);
+  plan.start_time(kPlanStartTime);
   for (const auto& item : spec.sequence) {
     ctl::PlanItem it;
     using T = pivot::scenario::SequenceItem::Type;

@@ -144,6 +144,14 @@ class PivotControl : public Service {
         std::unique_lock<std::mutex> plan_lock(plan_mutex_, std::try_to_lock);
         out.held = !plan_lock.owns_lock() || held_.load();
         if (plan_lock.owns_lock() && reset_requested_.exchange(false)) loop_->Reset();
+        if (plan_lock.owns_lock() && pending_ && !retired_ && sample.stamp >= pending_start_ - 1e-9) {
+          // The accepted plan starts at this state, on a controller that has seen nothing
+          // before it. Pointer moves only; the old loop is freed by the plan thread.
+          retired_ = std::move(loop_);
+          loop_ = std::move(pending_);
+          loop_->Start();
+          held_.store(false);
+        }
         if (!out.held) {
           loop_->Step(sample, &out.targets, &out.status);
           out.stepped = true;
@@ -275,7 +283,7 @@ class PivotControl : public Service {
     std::string why;
     pivot::pivot_control::DecodedPlan plan;
     bool ok = pivot::pivot_control::DecodePlan(p, &plan, &why);
-    std::unique_ptr<pivot::control_loop::ControlLoop> fresh;
+    std::unique_ptr<pivot::control_loop::ControlLoop> fresh, retired;
     if (ok) {
       try {
         fresh = std::make_unique<pivot::control_loop::ControlLoop>(
@@ -292,10 +300,11 @@ class PivotControl : public Service {
       const bool busy = phase != pivot::control::Phase::kIdle &&
                         phase != pivot::control::Phase::kDone &&
                         phase != pivot::control::Phase::kFault;
-      if (busy && !held_.load()) {
+      if ((busy && !held_.load()) || pending_) {
         ok = false;
-        why = std::string("controller busy (") + pivot::control::PhaseName(phase) +
-              "): hold or wait for it to finish before sending a new plan";
+        why = pending_ ? std::string("another plan is waiting for its start time")
+                       : std::string("controller busy (") + pivot::control::PhaseName(phase) +
+                             "): hold or wait for it to finish before sending a new plan";
       } else {
         const auto& segs = fresh->controller().trajectory().segments();
         const auto final_pose = segs.back().end_pose.Floor();
@@ -303,9 +312,9 @@ class PivotControl : public Service {
         int steps = 0;
         for (const auto& s : plan.steps) steps += s.type == pivot::pivot_geometry::StepType::kStep;
         steps_planned_.store(steps);
-        fresh->Start();
-        loop_.swap(fresh);  // the old loop is destroyed below, outside the lock
-        held_.store(false);
+        retired = std::move(retired_);  // freed below, outside the lock
+        pending_ = std::move(fresh);
+        pending_start_ = p.start_time();
         std::lock_guard<std::mutex> id_lock(id_mutex_);
         plan_id_ = p.plan_id().to_string();
       }
@@ -359,6 +368,9 @@ class PivotControl : public Service {
   bool publisher_stop_ = false;
 
   std::mutex plan_mutex_;  // guards loop_ replacement; the loop thread only try-locks it
+  std::unique_ptr<pivot::control_loop::ControlLoop> pending_;  // accepted, waiting for its start
+  double pending_start_ = 0.0;
+  std::unique_ptr<pivot::control_loop::ControlLoop> retired_;  // swapped out, freed off-loop
   std::atomic<bool> held_{false};
   std::atomic<bool> reset_requested_{false};
   std::atomic<int> steps_planned_{0};

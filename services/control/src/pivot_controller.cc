@@ -71,6 +71,9 @@ bool ControllerOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(vertical_load_gain) && vertical_load_gain >= 0.0))
     err << "ControllerOptions.vertical_load_gain must be >= 0; ";
   pos(max_vertical_offset, "max_vertical_offset");
+  if (!(std::isfinite(left_trim_gain) && left_trim_gain >= 0.0))
+    err << "ControllerOptions.left_trim_gain must be >= 0; ";
+  pos(max_left_trim, "max_left_trim");
   pos(max_vertical_rate, "max_vertical_rate");
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
     err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
@@ -238,6 +241,8 @@ void PivotController::Reset() {
   steps_done_ = 0;
   settled_ = force_low_ = balance_bad_ = 0.0;
   vertical_offset_ = 0.0;
+  left_trim_ = 0.0;
+  load_feedforward_.setZero();
 }
 
 double PivotController::DesiredVerticalLoad(double t) const {
@@ -262,6 +267,13 @@ double PivotController::DesiredVerticalLoad(double t) const {
   if (r_g < 1e-3) return 0.0;
   const double weight = options_.box_mass * options_.gravity;
   return on_vertex * options_.vertical_load_share * std::clamp(weight * r_c / r_g, 0.0, weight);
+}
+
+double PivotController::LeftPress(double f_left) {
+  const ControllerOptions& o = options_;
+  left_trim_ = std::clamp(left_trim_ + o.left_trim_gain * (f_left - o.impedance.desired_force) * o.dt,
+                          -o.max_left_trim, o.max_left_trim);
+  return o.left_press_depth - left_trim_;
 }
 
 void PivotController::UpdateVerticalOffset(double measured_load, double desired_load) {
@@ -387,6 +399,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           phase_ = Phase::kApproach;
           t_phase_ = 0.0;
           vertical_offset_ = 0.0;
+          left_trim_ = 0.0;
           approach_r0_ = ik_.FramePose(ik_.right_hand_frame());
           approach_l0_ = ik_.FramePose(ik_.left_hand_frame());
           message_ = "";
@@ -458,8 +471,14 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         }
         seq_t_ = t_next;
         vertical_load_desired = DesiredVerticalLoad(seq_t_);
+        if (o.balance_feedforward) {
+          const double ahead = DesiredVerticalLoad(seq_t_ + o.balance_feedforward_lead);
+          const Eigen::Vector2d hand_mid =
+              0.5 * (targets_.right_hand.translation() + targets_.left_hand.translation()).head<2>();
+          load_feedforward_ = -ahead * (hand_mid - com_nominal_) / (model_.total_mass() * o.gravity);
+        }
         UpdateVerticalOffset(vertical_load, vertical_load_desired);
-        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
+        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), LeftPress(f_l));
         if (phase_ == Phase::kFault) break;
         force_low_ = (f_r < o.min_manipulation_force || f_l < o.min_manipulation_force)
                          ? force_low_ + dt : 0.0;
@@ -483,7 +502,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         targets_.heading = st.heading;
         vertical_load_desired = DesiredVerticalLoad(seq_t_);
         UpdateVerticalOffset(vertical_load, vertical_load_desired);
-        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), o.left_press_depth);
+        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), LeftPress(f_l));
         if (st.phase == StepPhase::kFailed) {
           Fault("step: CoM did not reach the support foot (liftoff refused)", out);
           break;
@@ -529,7 +548,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       targets_.com_reference = stepper_.targets().com_reference + balance_.offset();
     } else {
       if (balance_active && sb.valid && phase_ != Phase::kFault) balance_.Update(sb.p_s, com_nominal_);
-      targets_.com_reference = com_nominal_ + balance_.offset();
+      if (phase_ != Phase::kManipulate) load_feedforward_.setZero();
+      targets_.com_reference = com_nominal_ + balance_.offset() + load_feedforward_;
     }
     const double margin = sb.valid ? support_.Margin(sb.p_s) : -1.0;
     balance_bad_ = margin < 0.0 ? balance_bad_ + dt : 0.0;

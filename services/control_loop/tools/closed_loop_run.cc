@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--steps-after", steps_after, "step pairs after Table 2");
   app.add_option("--step-distance", step_distance, "m");
   app.add_option("--force-std", bullet.noise.force_std, "N");
+  app.add_option("--seed", bullet.noise.seed, "noise seed");
   app.add_option("--box-x", bullet.box.pose[0], "m");
   app.add_option("--box-mass", bullet.box.mass, "kg");
   app.add_option("--box-friction", bullet.box.friction, "");
@@ -38,6 +39,19 @@ int main(int argc, char** argv) {
   app.add_option("--load-share", options.controller.vertical_load_share, "");
   app.add_option("--load-gain", options.controller.vertical_load_gain, "m/(N s)");
   app.add_option("--iters", bullet.solver_iterations, "");
+  app.add_option("--balance-gain", options.controller.balance.gain, "1/s");
+  app.add_option("--balance-rate", options.controller.balance.max_rate, "m/s");
+  app.add_option("--left-trim", options.controller.left_trim_gain, "m/(N s)");
+  app.add_option("--hand-rot", options.controller.ik.hand_orientation_weight, "");
+  app.add_option("--hand-normal", options.controller.ik.hand_normal_weight, "");
+  app.add_option("--ff-lead", options.controller.balance_feedforward_lead, "s");
+  app.add_flag("!--no-ff", options.controller.balance_feedforward, "");
+  app.add_option("--waist-height-weight", options.controller.ik.waist_height_weight, "");
+  app.add_option("--max-vrate", options.controller.max_vertical_rate, "m/s");
+  int start_delay = 0;
+  bool fresh = false;
+  app.add_flag("--fresh", fresh, "start the plan on a fresh ControlLoop (as the process does)");
+  app.add_option("--start-delay", start_delay, "control steps before the plan starts");
   CLI11_PARSE(app, argc, argv);
 
   const auto model = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
@@ -47,7 +61,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bullet: %s\n", why.c_str());
     return 1;
   }
-  pivot::control_loop::ControlLoop loop(model, options);
+  auto loop_ptr = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
   const int f_rpad = sim.FrameIndex("r_hand_contact"), f_lpad = sim.FrameIndex("l_hand_contact");
   auto to_iso = [](const pivot::sim::Pose& p) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -60,25 +74,35 @@ int main(int argc, char** argv) {
     steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0));
   const auto& bs = bullet.box.size;
   pivot::pivot_geometry::BoxGeometry box(bs[0], bs[1], bs[2]);
-  if (!loop.LoadPlan(box, {bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, steps, &why)) {
+  auto& loop0 = *loop_ptr;
+  if (!loop0.LoadPlan(box, {bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, steps, &why)) {
     std::fprintf(stderr, "plan: %s\n", why.c_str());
     return 1;
   }
-  loop.Start();
+  if (start_delay == 0) loop_ptr->Start();
   pivot::sim::RobotSample sample;
   pivot::sim::TruthSample truth;
   pivot::sim::JointTargets targets;
   pivot::control_loop::LoopStatus st;
   const int n = static_cast<int>(std::lround(seconds / pivot::sim::kControlPeriod));
   const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
-  double max_ps = 0.0, min_force = 1e9;
+  double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
   const auto w0 = std::chrono::steady_clock::now();
   for (int k = 0; k < n; ++k) {
     sim.Read(&sample);
+    if (k == start_delay && start_delay > 0) {
+      if (fresh) {
+        loop_ptr = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
+        loop_ptr->LoadPlan(box, {bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, steps, &why);
+      }
+      loop_ptr->Start();
+    }
+    auto& loop = *loop_ptr;
     loop.Step(sample, &targets, &st);
     sim.Write(targets);
     sim.Truth(&truth);
     const auto& o = st.out;
+    min_waist = std::min(min_waist, truth.base.position.z);
     if (o.phase == pivot::control::Phase::kManipulate) {
       max_ps = std::max(max_ps, (o.p_s - o.p_s_desired).norm());
       min_force = std::min(min_force, std::min(o.right_force, o.left_force));
@@ -100,6 +124,11 @@ int main(int argc, char** argv) {
       const Eigen::Isometry3d bx = to_iso(b);
       const Eigen::Vector3d pr = bx.inverse() * to_iso(sim.FramePose(f_rpad)).translation();
       const Eigen::Vector3d pl = bx.inverse() * to_iso(sim.FramePose(f_lpad)).translation();
+      const Eigen::Vector3d tru_r = to_iso(sim.FramePose(f_rpad)).translation();
+      const Eigen::Vector3d tru_l = to_iso(sim.FramePose(f_lpad)).translation();
+      std::printf("      true pad - target: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f\n",
+                  tru_r.x() - o.right_hand_target.x(), tru_r.y() - o.right_hand_target.y(), tru_r.z() - o.right_hand_target.z(),
+                  tru_l.x() - o.left_hand_target.x(), tru_l.y() - o.left_hand_target.y(), tru_l.z() - o.left_hand_target.z());
       const double tr = std::sqrt(std::max(0.0, st.wrench_right_avg.head<3>().squaredNorm() - o.right_force * o.right_force));
       const double tl = std::sqrt(std::max(0.0, st.wrench_left_avg.head<3>().squaredNorm() - o.left_force * o.left_force));
       std::printf("      pads in box: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f  tangential R %5.1f L %5.1f  load %5.1f want %5.1f dz %6.4f\n", pr.x(), pr.y(), pr.z(),
@@ -111,10 +140,10 @@ int main(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   std::printf("final box %.4f %.4f %.2fdeg planned_final %.4f %.4f max_ps_err %.4f min_force %.2f fell %d "
-              "steps %d rtf %.2f\n",
+              "steps %d rtf %.2f min_waist %.3f\n",
               truth.box.position.x, truth.box.position.y, Yaw(truth.box.orientation) * 180 / M_PI,
-              loop.controller().trajectory().segments().back().end_pose.translation.x(),
-              loop.controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
-              min_force, truth.fell, st.out.steps_done, sample.stamp / wall);
+              loop_ptr->controller().trajectory().segments().back().end_pose.translation.x(),
+              loop_ptr->controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
+              min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist);
   return 0;
 }

@@ -54,6 +54,13 @@ struct ControllerOptions {
   double left_press_depth = 0.005; // left hand position target into its face [m]: the pad
                                    // compression at f_xd, so both hands squeeze without the
                                    // box having to slide against floor friction
+  // Slow set-point trim of the position-controlled left hand: its press depth gives way by
+  // left_trim_gain * (f_left - f_xd) per second (bounded by max_left_trim). The hand stays a
+  // stiff position servo at the time scale of the primitives' motion (time constant ~1/(k_pad *
+  // gain) = 0.5 s with 5000 N/m pads at the default), but a box that ended a primitive a few
+  // millimetres off the plan no longer stays squeezed at 35 N by the left hand. 0 = off.
+  double left_trim_gain = 0.0;    // [m/(N s)]; 4e-4 gives ~0.5 s (off: it did not help Table 2)
+  double max_left_trim = 0.01;    // [m]
   // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
   // floor are over-constrained: a fraction of a millimetre of vertical hand error lifts the box
   // off the floor or drives it into it, and the pads slip. Both hand targets therefore share a
@@ -62,7 +69,13 @@ struct ControllerOptions {
   // a moment balance about the vertex). The offset is common-mode, so the incline itself stays
   // position-controlled.
   double box_mass = 3.0;            // nominal object mass [kg] (plan / estimator feed-forward)
-  double vertical_load_gain = 5e-4; // offset rate per newton of load error [m/(N s)]; 0 = off
+  double vertical_load_gain = 1e-3; // offset rate per newton of load error [m/(N s)]; 0 = off
+  // Feed-forward of the planned hand load into the CoM target: the waist moves by
+  // -L (x_hands - p_d) / (M g) for the load L the plan will need `balance_feedforward_lead`
+  // seconds ahead, so p_s stays centred while the box lifts onto its vertex or lands, instead of
+  // waiting for the integral waist law (paper §4.3), which then only removes the remainder.
+  bool balance_feedforward = true;
+  double balance_feedforward_lead = 0.05;  // [s]
   double vertical_load_share = 1.0;   // fraction of the moment-balance load asked of the hands
   double max_vertical_offset = 0.03;  // |offset| bound [m]
   double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
@@ -184,6 +197,8 @@ class PivotController {
   // Desired upward hand load on the box at sequence time t (see ControllerOptions::box_mass).
   double DesiredVerticalLoad(double t) const;
   void UpdateVerticalOffset(double measured_load, double desired_load);
+  // Left press depth after the force trim (see ControllerOptions::left_trim_gain).
+  double LeftPress(double f_left);
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
 
@@ -213,6 +228,8 @@ class PivotController {
   const char* message_ = "";
   double t_phase_ = 0.0;
   double vertical_offset_ = 0.0;
+  double left_trim_ = 0.0;
+  Eigen::Vector2d load_feedforward_ = Eigen::Vector2d::Zero();
   double last_t_ = 0.0;
   double seq_t_ = 0.0;
   int step_segment_ = -1;   // segment whose step is running / done

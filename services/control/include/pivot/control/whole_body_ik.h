@@ -46,9 +46,11 @@ struct WholeBodyIkOptions {
   // (hand_orientation_weight on the full rotation error), which keeps the wrists away from their
   // singular, fast-spinning solutions. rad vs m: 1 rad ~ 0.1 m at weight ratio 1e-2.
   double hand_normal_weight = 10.0;
-  double hand_orientation_weight = 0.1;
+  double hand_orientation_weight = 30.0;
   double com_weight = 1e5;
-  double waist_height_weight = 10.0;  // soft: the waist may lower to reach
+  // Firm enough that holding the faces' orientation (hand_orientation_weight) does not fold
+  // the robot into a deep crouch (10 let the waist sink to 0.36 m during Table 2 in Bullet).
+  double waist_height_weight = 100.0;
   double waist_orientation_weight = 10.0;
   double chest_weight = 1.0;
   double posture_weight = 0.1;

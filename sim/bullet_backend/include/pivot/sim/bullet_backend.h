@@ -123,7 +123,10 @@ struct BulletOptions {
   // parameters (m = 10 kg, c = 300 N s/m) a well damped closed loop (zeta ~ 0.67).
   double pad_stiffness = 5000.0;
   double pad_damping = 100.0;
-  double pad_friction = 1.0;  // pad-box Coulomb coefficient
+  // Pad-box Coulomb coefficient. 1.5 (rubber on cardboard): at the paper's 25 N squeeze the
+  // pads must carry most of the box weight in shear while it stands on a vertex; at 1.0 they
+  // crept by 1-2 cm over Table 2 and the box ended 2.5 cm off its planned y.
+  double pad_friction = 1.5;
 
   // Collide every robot link with the floor and the box (true), or only feet and hands
   // (false: cheaper; the robot then cannot land on its knees when it falls).
