@@ -333,7 +333,11 @@ void ExpectSameEstimates(const std::vector<ObjectEstimate>& a, const std::vector
 TEST(EstimatorProcess, AReplayOfTheRecordedStateAndStatusGivesTheSameEstimates) {
   const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_replay");
   const std::string file = dir + "/run.mcap";
-  const RunSteps steps = StepsOf(RunConfig());
+  // 400 idle steps (no plan) first: a replay reader that matches a moment after the replayed
+  // writer misses only those.
+  RunConfig config;
+  config.first_step = 400;
+  const RunSteps steps = StepsOf(config);
   const std::vector<std::string> topics = {"pivot/robot/state", "pivot/control/status", "pivot/control/plan"};
   std::vector<ObjectEstimate> live, replayed;
   {
@@ -345,7 +349,7 @@ TEST(EstimatorProcess, AReplayOfTheRecordedStateAndStatusGivesTheSameEstimates) 
     Subprocess recorder({"pivot", "--domain", std::to_string(domain), "record", "-o", file, "--topics", topics[0],
                          topics[1], topics[2]},
                         {}, dir + "/recorder.log");
-    Subprocess pub(Publisher(domain, Gated(dir + "/gate0", {"--wait-readers", "2"})), {}, dir + "/publisher.log");
+    Subprocess pub(Publisher(domain, Gated(dir + "/gate0", {"--wait-readers", "2", "--lead-in", "400"})), {}, dir + "/publisher.log");
     ASSERT_TRUE(WaitUntil(
         [&] {
           const std::string out = recorder.Output();
@@ -380,8 +384,10 @@ TEST(EstimatorProcess, AReplayOfTheRecordedStateAndStatusGivesTheSameEstimates) 
     EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
     replayed = listener.All();
   }
+  ASSERT_FALSE(live.empty());
+  EXPECT_EQ(live.front().step(), 400u);
   ExpectSameEstimates(live, replayed);
-  ExpectPaperBounds(replayed.back(), RunConfig());
+  ExpectPaperBounds(replayed.back(), config);
 }
 
 }  // namespace

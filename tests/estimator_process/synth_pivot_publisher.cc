@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> gate_files;
   std::vector<double> com;
   int lead = 60;
+  int lead_in = 0;
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--plan-id", config.plan.plan_id, "plan id of the run");
   app.add_option("--seed", config.seed, "wrist noise seed");
@@ -65,12 +66,16 @@ int main(int argc, char** argv) {
   app.add_option("--spike-n", spike_n, "spike size, N");
   app.add_option("--gate-step", gate_steps, "before these steps, wait until the matching --gate-file exists");
   app.add_option("--gate-file", gate_files, "files that release the gates (one per --gate-step)");
+  app.add_option("--lead-in", lead_in,
+                 "steps of an idle robot (no plan) before the run, which starts at --first-step + this");
   app.add_option("--lead", lead, "steps the stream may run ahead of the newest estimate (0: no pacing)");
   CLI11_PARSE(app, argc, argv);
   if (gate_steps.size() != gate_files.size()) {
     std::fprintf(stderr, "give one --gate-file per --gate-step\n");
     return 2;
   }
+  const std::uint64_t lead_in_first = config.first_step;
+  config.first_step += static_cast<std::uint64_t>(std::max(0, lead_in));
   if (com.size() == 3) config.com = Eigen::Vector3d(com[0], com[1], com[2]);
 
   try {
@@ -125,9 +130,9 @@ int main(int argc, char** argv) {
     pivot::control::ControlStatus status;
     SyntheticSample s;
     int published = 0;
-    while (synth.Next(&s)) {
+    auto gate = [&](std::uint64_t step) {
       for (std::size_t g = 0; g < gate_steps.size(); ++g) {
-        if (s.state.step != gate_steps[g]) continue;
+        if (step != gate_steps[g]) continue;
         std::printf("gate: waiting at step %llu for %s\n", static_cast<unsigned long long>(gate_steps[g]),
                     gate_files[g].c_str());
         std::fflush(stdout);
@@ -136,6 +141,33 @@ int main(int argc, char** argv) {
         std::printf("gate: released at step %llu\n", static_cast<unsigned long long>(gate_steps[g]));
         std::fflush(stdout);
       }
+    };
+    // Lead-in: the robot standing idle, no plan (the estimator skips it); what a late reader
+    // misses of it changes nothing.
+    if (lead_in > 0) {
+      SyntheticSample first;
+      RunSynthesizer(model, config).Next(&first);
+      for (int k = 0; k < lead_in; ++k) {
+        SyntheticSample idle = first;
+        const std::uint64_t step = lead_in_first + static_cast<std::uint64_t>(k);
+        gate(step);
+        idle.state.step = idle.status.step = step;
+        idle.state.stamp = idle.status.stamp = static_cast<double>(step) * config.dt;
+        idle.state.wrist_force = idle.state.wrist_torque = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+        idle.status.phase = pivot::pivot_estimator::ControllerPhase::kIdle;
+        idle.status.plan_id.clear();
+        idle.status.normal_force_right = idle.status.normal_force_left = 0.0;
+        pivot::pivot_estimator::ToIdl(idle.state, &state);
+        pivot::pivot_estimator::ToIdl(idle.status, &status);
+        state_w.Write(state);
+        status_w.Write(status);
+        ++published;
+        std::this_thread::sleep_for(1ms);
+      }
+      plan_w.Write(plan);  // once more, well after start-up (a replay of this may lose its start)
+    }
+    while (synth.Next(&s)) {
+      gate(s.state.step);
       pace(s.state.step);
       if (nan_steps.count(s.state.step)) s.state.wrist_force[0].x() = std::nan("");
       if (spike_steps.count(s.state.step)) s.state.wrist_force[1].z() += spike_n;
