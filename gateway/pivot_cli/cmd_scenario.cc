@@ -27,6 +27,7 @@
 #include "pivot/mesh/profiles.h"
 #include "pivot/plot/plot.h"
 #include "pivot/scenario/expectations.h"
+#include "pivot/scenario/plan_message.h"
 #include "pivot/scenario/scenario.h"
 #include "pivot/scenario/summary.h"
 
@@ -47,40 +48,6 @@ std::string Num(double v) {
 // plan has arrived (about 1 s of wall time at RTF 2), fixed so that a lockstep scene repeats
 // exactly. Until then the robot stands.
 constexpr double kPlanStartTime = 5.0;
-
-// The scene's `sequence:` as a plan message. Items go through unchanged (an unknown vertex or
-// a NaN angle included): refusing a bad plan is the controller's job, and a scene may test it.
-ctl::PivotPlan PlanFor(const pivot::scenario::ScenarioSpec& spec, const std::string& id) {
-  ctl::PivotPlan plan;
-  plan.plan_id(id);
-  plan.box_size(spec.box.size);
-  plan.box_mass(spec.box.mass);
-  plan.box_pose(spec.box.pose);
-  plan.grasp_height(spec.grasp.height);
-  plan.grasp_force(spec.grasp.force);
-  plan.start_time(kPlanStartTime);
-  for (const auto& item : spec.sequence) {
-    ctl::PlanItem it;
-    using T = pivot::scenario::SequenceItem::Type;
-    it.type(item.type == T::kIncline ? ctl::ITEM_INCLINE
-                                     : item.type == T::kRotate ? ctl::ITEM_ROTATE : ctl::ITEM_STEP);
-    it.vertex(item.vertex.substr(0, 16));
-    std::array<double, 3> axis{{0.0, 0.0, item.type == T::kRotate ? 1.0 : 0.0}};
-    pivot::pivot_geometry::Vertex v;
-    if (item.axis) {
-      axis = *item.axis;
-    } else if (item.type == T::kIncline && pivot::pivot_geometry::ParseVertex(item.vertex, &v)) {
-      const Eigen::Vector3d a = pivot::pivot_geometry::PaperInclineAxis(v);
-      axis = {a.x(), a.y(), a.z()};
-    }
-    it.axis(axis);
-    it.angle_rad(item.angle_deg * M_PI / 180.0);
-    it.duration_s(item.duration_s);
-    it.distance_m(item.distance_m);
-    plan.items().push_back(it);
-  }
-  return plan;
-}
 
 pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, int domain,
                                        const std::string& bin_dir, const std::string& profile) {
@@ -254,7 +221,16 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
     if (!sent && plan_writer.MatchedReaders() > 0 && RecorderReady(recorder) && StatusFlowing(progress)) {
-      plan_writer.Write(PlanFor(spec, plan_id));
+      // Items go through unchanged (an unknown vertex or a NaN angle included): refusing a
+      // bad plan is the controller's job, and a scene may test it.
+      ctl::PivotPlan plan;
+      std::string why;
+      if (!pivot::scenario::ToPivotPlan(spec, plan_id, &plan, &why)) {
+        end_reason = "cannot make a plan message: " + why;
+        break;
+      }
+      plan.start_time(kPlanStartTime);
+      plan_writer.Write(plan);
       sent = true;
     }
     if (!sent && wall > 60.0) {
