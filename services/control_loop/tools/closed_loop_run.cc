@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   const int n = static_cast<int>(std::lround(seconds / pivot::sim::kControlPeriod));
   const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
   double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
+  double motion_end = -1.0, in_band_since = -1.0, recover_r = -1.0, recover_l = -1.0, band_l = -1.0;
   const auto w0 = std::chrono::steady_clock::now();
   for (int k = 0; k < n; ++k) {
     sim.Read(&sample);
@@ -103,6 +104,22 @@ int main(int argc, char** argv) {
     sim.Truth(&truth);
     const auto& o = st.out;
     min_waist = std::min(min_waist, truth.base.position.z);
+    if (o.phase == pivot::control::Phase::kManipulate || o.phase == pivot::control::Phase::kStep) {
+      const double dur = loop_ptr->controller().trajectory().duration();
+      if (o.phase == pivot::control::Phase::kManipulate && o.sequence_time < dur - 1e-9) {
+        motion_end = sample.stamp;
+        in_band_since = band_l = -1.0;
+        recover_r = recover_l = -1.0;
+      } else if (motion_end >= 0) {
+        const double fd = options.controller.impedance.desired_force;
+        if (std::abs(o.right_force - fd) <= 3.0) { if (in_band_since < 0) in_band_since = sample.stamp; }
+        else in_band_since = -1.0;
+        if (std::abs(o.left_force - fd) <= 3.0) { if (band_l < 0) band_l = sample.stamp; }
+        else band_l = -1.0;
+        if (recover_r < 0 && in_band_since >= 0 && sample.stamp - in_band_since >= 0.2) recover_r = in_band_since - motion_end;
+        if (recover_l < 0 && band_l >= 0 && sample.stamp - band_l >= 0.2) recover_l = band_l - motion_end;
+      }
+    }
     if (o.phase == pivot::control::Phase::kManipulate) {
       max_ps = std::max(max_ps, (o.p_s - o.p_s_desired).norm());
       min_force = std::min(min_force, std::min(o.right_force, o.left_force));
@@ -140,10 +157,10 @@ int main(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   std::printf("final box %.4f %.4f %.2fdeg planned_final %.4f %.4f max_ps_err %.4f min_force %.2f fell %d "
-              "steps %d rtf %.2f min_waist %.3f\n",
+              "steps %d rtf %.2f min_waist %.3f recover %.2f %.2f\n",
               truth.box.position.x, truth.box.position.y, Yaw(truth.box.orientation) * 180 / M_PI,
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.x(),
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
-              min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist);
+              min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist, recover_r, recover_l);
   return 0;
 }
