@@ -9,3 +9,7 @@ pivot_strict(pivot_control_loop)
 add_executable(closed_loop_run tools/closed_loop_run.cc)
 target_link_libraries(closed_loop_run PRIVATE pivot_control_loop pivot_sim_bullet CLI11::CLI11)
 pivot_strict(closed_loop_run)
+
+# Own executable: counts global operator new calls (pivot_allocation_counter).
+pivot_test(control_loop_physics_test SOURCES test/physics_loop_test.cc
+  LIBS pivot_control_loop pivot_sim_bullet pivot_allocation_counter LABELS control TIMEOUT 300)

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", bullet.noise.seed, "noise seed");
   app.add_option("--box-x", bullet.box.pose[0], "m");
   app.add_option("--box-mass", bullet.box.mass, "kg");
+  app.add_option("--box-size", bullet.box.size, "m");
+  app.add_option("--grasp-height", options.controller.grasp_height, "m");
   app.add_option("--box-friction", bullet.box.friction, "");
   app.add_option("--pad-stiffness", bullet.pad_stiffness, "N/m");
   app.add_option("--pad-damping", bullet.pad_damping, "N s/m");
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bullet: %s\n", why.c_str());
     return 1;
   }
+  options.controller.box_mass = bullet.box.mass;
   auto loop_ptr = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
   const int f_rpad = sim.FrameIndex("r_hand_contact"), f_lpad = sim.FrameIndex("l_hand_contact");
   auto to_iso = [](const pivot::sim::Pose& p) {
