@@ -59,7 +59,7 @@ struct ControllerOptions {
   // stiff position servo at the time scale of the primitives' motion (time constant ~1/(k_pad *
   // gain) = 0.5 s with 5000 N/m pads at the default), but a box that ended a primitive a few
   // millimetres off the plan no longer stays squeezed at 35 N by the left hand. 0 = off.
-  double left_trim_gain = 0.0;    // [m/(N s)]; 4e-4 gives ~0.5 s (off: it did not help Table 2)
+  double left_trim_gain = 8e-4;   // [m/(N s)]: time constant 1/(5000 N/m * 8e-4) = 0.25 s
   double max_left_trim = 0.01;    // [m]
   // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
   // floor are over-constrained: a fraction of a millimetre of vertical hand error lifts the box
