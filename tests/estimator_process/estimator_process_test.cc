@@ -227,6 +227,29 @@ TEST(EstimatorProcess, NanAndSpikeSamplesAreRejectedWithoutCorruptingTheEstimate
   EXPECT_EQ(ExitCode(est, 20s), 0) << est.Output();
 }
 
+// The same estimates, field by field. The covariance may differ in the last bits between
+// processes (Ceres orders blocks by address), so the standard deviations are compared to 1e-9.
+void ExpectSameEstimates(const std::vector<ObjectEstimate>& a, const std::vector<ObjectEstimate>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].step(), b[i].step());
+    EXPECT_EQ(a[i].stamp(), b[i].stamp());
+    EXPECT_EQ(a[i].mass(), b[i].mass());
+    EXPECT_EQ(a[i].com(), b[i].com());
+    EXPECT_EQ(a[i].grasp_right().position(), b[i].grasp_right().position());
+    EXPECT_EQ(a[i].grasp_left().rotation(), b[i].grasp_left().rotation());
+    EXPECT_EQ(a[i].mass_observable(), b[i].mass_observable());
+    EXPECT_EQ(a[i].com_observable(), b[i].com_observable());
+    EXPECT_EQ(a[i].residual_rms(), b[i].residual_rms());
+    EXPECT_EQ(a[i].window_samples(), b[i].window_samples());
+    EXPECT_EQ(a[i].samples_rejected(), b[i].samples_rejected());
+    EXPECT_EQ(a[i].message().to_string(), b[i].message().to_string());
+    EXPECT_NEAR(a[i].mass_std(), b[i].mass_std(), 1e-9 * a[i].mass_std());
+  }
+}
+
+
 TEST(EstimatorProcess, TwoRunsOfTheSameStreamGiveTheSameEstimates) {
   const int domain = 52;
   const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_determinism");
@@ -246,23 +269,7 @@ TEST(EstimatorProcess, TwoRunsOfTheSameStreamGiveTheSameEstimates) {
     runs.push_back(listener.All());
   }
   const auto& a = runs[0];
-  const auto& b = runs[1];
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(i);
-    EXPECT_EQ(a[i].step(), b[i].step());
-    EXPECT_EQ(a[i].mass(), b[i].mass());
-    EXPECT_EQ(a[i].com(), b[i].com());
-    EXPECT_EQ(a[i].grasp_right().position(), b[i].grasp_right().position());
-    EXPECT_EQ(a[i].grasp_left().rotation(), b[i].grasp_left().rotation());
-    EXPECT_EQ(a[i].mass_observable(), b[i].mass_observable());
-    EXPECT_EQ(a[i].com_observable(), b[i].com_observable());
-    EXPECT_EQ(a[i].residual_rms(), b[i].residual_rms());
-    EXPECT_EQ(a[i].window_samples(), b[i].window_samples());
-    EXPECT_EQ(a[i].message().to_string(), b[i].message().to_string());
-    // The covariance may differ in the last bits between processes (block order by address).
-    EXPECT_NEAR(a[i].mass_std(), b[i].mass_std(), 1e-9 * a[i].mass_std());
-  }
+  ExpectSameEstimates(a, runs[1]);
   ExpectPaperBounds(a.back(), RunConfig());
 }
 
@@ -310,25 +317,6 @@ TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
   EXPECT_EQ(ExitCode(second, 20s), 0) << second.Output();
 }
 
-void ExpectSameEstimates(const std::vector<ObjectEstimate>& a, const std::vector<ObjectEstimate>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(i);
-    EXPECT_EQ(a[i].step(), b[i].step());
-    EXPECT_EQ(a[i].stamp(), b[i].stamp());
-    EXPECT_EQ(a[i].mass(), b[i].mass());
-    EXPECT_EQ(a[i].com(), b[i].com());
-    EXPECT_EQ(a[i].grasp_right().position(), b[i].grasp_right().position());
-    EXPECT_EQ(a[i].grasp_left().rotation(), b[i].grasp_left().rotation());
-    EXPECT_EQ(a[i].mass_observable(), b[i].mass_observable());
-    EXPECT_EQ(a[i].com_observable(), b[i].com_observable());
-    EXPECT_EQ(a[i].residual_rms(), b[i].residual_rms());
-    EXPECT_EQ(a[i].window_samples(), b[i].window_samples());
-    EXPECT_EQ(a[i].samples_rejected(), b[i].samples_rejected());
-    EXPECT_EQ(a[i].message().to_string(), b[i].message().to_string());
-    EXPECT_NEAR(a[i].mass_std(), b[i].mass_std(), 1e-9 * a[i].mass_std());
-  }
-}
 
 TEST(EstimatorProcess, AReplayOfTheRecordedStateAndStatusGivesTheSameEstimates) {
   const std::string dir = pivot::testing::MakeTempDir("pivot_estimator_replay");
