@@ -97,7 +97,6 @@ struct Progress {
   ctl::PlanResult result;
   bool fell = false;
   double truth_stamp = 0.0;
-  bool state_seen = false;
 };
 
 // The recorder has readers for the controller's topics and data already flows through them, so
@@ -186,7 +185,6 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
         std::lock_guard<std::mutex> lock(progress.mutex);
         progress.fell = progress.fell || t.fell();
         progress.truth_stamp = t.stamp();
-        progress.state_seen = true;
       });
   auto& plan_writer =
       node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", pivot::mesh::profile::kLatched);

@@ -111,7 +111,6 @@ class PivotControl : public Service {
         "pivot/control/command", profile::kEvent,
         [this](const ctl::ControlCommand& c, const SampleMeta&) { OnCommand(c); });
     plan_id_.reserve(64);
-    message_.reserve(96);
   }
 
   int Run(ServiceContext& context) override {
@@ -376,7 +375,6 @@ class PivotControl : public Service {
   std::atomic<int> steps_planned_{0};
   std::mutex id_mutex_;
   std::string plan_id_;
-  std::string message_;
   pivot::control::Phase last_phase_ = pivot::control::Phase::kIdle;
 };
 

@@ -75,6 +75,10 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.left_trim_gain must be >= 0; ";
   pos(max_left_trim, "max_left_trim");
   pos(max_vertical_rate, "max_vertical_rate");
+  if (!(std::isfinite(vertical_load_share) && vertical_load_share >= 0.0 && vertical_load_share <= 1.0))
+    err << "ControllerOptions.vertical_load_share must be in [0, 1]; ";
+  if (!(std::isfinite(balance_feedforward_lead) && balance_feedforward_lead >= 0.0))
+    err << "ControllerOptions.balance_feedforward_lead must be >= 0; ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
     err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
   if (!(std::isfinite(max_input_gap) && max_input_gap >= 0.0))
@@ -269,11 +273,14 @@ double PivotController::DesiredVerticalLoad(double t) const {
   return on_vertex * options_.vertical_load_share * std::clamp(weight * r_c / r_g, 0.0, weight);
 }
 
-double PivotController::LeftPress(double f_left) {
+double PivotController::HoldBox(double measured_load, double f_right, double f_left) {
   const ControllerOptions& o = options_;
+  const double desired = DesiredVerticalLoad(seq_t_);
+  UpdateVerticalOffset(measured_load, desired);
   left_trim_ = std::clamp(left_trim_ + o.left_trim_gain * (f_left - o.impedance.desired_force) * o.dt,
                           -o.max_left_trim, o.max_left_trim);
-  return o.left_press_depth - left_trim_;
+  BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_right), o.left_press_depth - left_trim_);
+  return desired;
 }
 
 void PivotController::UpdateVerticalOffset(double measured_load, double desired_load) {
@@ -470,15 +477,13 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           }
         }
         seq_t_ = t_next;
-        vertical_load_desired = DesiredVerticalLoad(seq_t_);
         if (o.balance_feedforward) {
           const double ahead = DesiredVerticalLoad(seq_t_ + o.balance_feedforward_lead);
           const Eigen::Vector2d hand_mid =
               0.5 * (targets_.right_hand.translation() + targets_.left_hand.translation()).head<2>();
           load_feedforward_ = -ahead * (hand_mid - com_nominal_) / (model_.total_mass() * o.gravity);
         }
-        UpdateVerticalOffset(vertical_load, vertical_load_desired);
-        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), LeftPress(f_l));
+        vertical_load_desired = HoldBox(vertical_load, f_r, f_l);
         if (phase_ == Phase::kFault) break;
         force_low_ = (f_r < o.min_manipulation_force || f_l < o.min_manipulation_force)
                          ? force_low_ + dt : 0.0;
@@ -500,9 +505,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         targets_.right_foot = st.right_foot;
         targets_.left_foot = st.left_foot;
         targets_.heading = st.heading;
-        vertical_load_desired = DesiredVerticalLoad(seq_t_);
-        UpdateVerticalOffset(vertical_load, vertical_load_desired);
-        BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_r), LeftPress(f_l));
+        vertical_load_desired = HoldBox(vertical_load, f_r, f_l);
         if (st.phase == StepPhase::kFailed) {
           Fault("step: CoM did not reach the support foot (liftoff refused)", out);
           break;
@@ -529,7 +532,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         targets_.right_hand = release_r0_;
         targets_.left_hand = release_l0_;
         const double back_r = s * (o.approach_gap + std::max(0.0, impedance_.position()));
-        const double back_l = s * (o.approach_gap + std::max(0.0, o.left_press_depth));
+        const double back_l = s * (o.approach_gap + std::max(0.0, o.left_press_depth - left_trim_));
         targets_.right_hand.translation() -= back_r * n_r;
         targets_.left_hand.translation() -= back_l * n_l;
         if (t_phase_ >= o.release_duration - 1e-9) {

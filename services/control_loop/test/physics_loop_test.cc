@@ -13,9 +13,6 @@ namespace {
 
 using pivot::control::Phase;
 
-double Yaw(const pivot::sim::Quat& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
 
 TEST(PhysicsLoop, PaperTable2AndAStepPairInBulletWithoutAllocating) {
   const auto model = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
@@ -59,7 +56,7 @@ TEST(PhysicsLoop, PaperTable2AndAStepPairInBulletWithoutAllocating) {
   std::printf("box moved %.4f m in x (plan %.4f), y %.4f (plan %.4f), yaw %.3f deg; min force "
               "%.1f N; min waist %.3f m; %d steps; rejects %llu\n",
               dx, planned.x - 0.38, truth.box.position.y, planned.y,
-              Yaw(truth.box.orientation) * 180 / M_PI, min_force, min_waist, st.out.steps_done,
+              pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI, min_force, min_waist, st.out.steps_done,
               static_cast<unsigned long long>(sample.command_rejects));
   EXPECT_EQ(last, Phase::kDone) << st.out.message;
   EXPECT_FALSE(fell);
@@ -71,7 +68,7 @@ TEST(PhysicsLoop, PaperTable2AndAStepPairInBulletWithoutAllocating) {
   // 19.6 mm beyond it: the 10 mm is not met yet; this catches regressions.
   EXPECT_LE(std::abs(truth.box.position.x - planned.x), 0.025);
   EXPECT_LE(std::abs(truth.box.position.y - planned.y), 0.01);
-  EXPECT_LE(std::abs(Yaw(truth.box.orientation)), M_PI / 180.0);
+  EXPECT_LE(std::abs(pivot::sim::Yaw(truth.box.orientation)), M_PI / 180.0);
   EXPECT_GT(min_force, 10.0);
   EXPECT_GT(min_waist, 0.5);  // no deep crouch
 }

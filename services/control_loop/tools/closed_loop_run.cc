@@ -11,12 +11,6 @@
 #include "pivot/robot_model/model.h"
 #include "pivot/sim/bullet_backend.h"
 
-namespace {
-double Yaw(const pivot::sim::Quat& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app("pivoting loop vs Bullet, in one process");
   double seconds = 25.0, print = 0.25, step_distance = 0.05;
@@ -135,7 +129,7 @@ int main(int argc, char** argv) {
           "%6.2fdeg z %6.4f tilt %5.2f nc %d plan %7.4f %7.4f hand %5.3f %5.3f fell %d rej %llu %s\n",
           sample.stamp, pivot::control::PhaseName(o.phase), o.segment_index, o.right_force,
           o.left_force, o.impedance_position, (o.p_s - o.p_s_desired).norm(), o.waist_shift.x(),
-          b.position.x, b.position.y, Yaw(b.orientation) * 180 / M_PI, b.position.z,
+          b.position.x, b.position.y, pivot::sim::Yaw(b.orientation) * 180 / M_PI, b.position.z,
           2.0 * std::asin(std::min(1.0, std::hypot(b.orientation.x, b.orientation.y))) * 180 / M_PI,
           truth.num_box_floor_contacts,
           planned.translation().x(), planned.translation().y(), o.right_hand_error,
@@ -161,7 +155,7 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   std::printf("final box %.4f %.4f %.2fdeg planned_final %.4f %.4f max_ps_err %.4f min_force %.2f fell %d "
               "steps %d rtf %.2f min_waist %.3f recover %.2f %.2f\n",
-              truth.box.position.x, truth.box.position.y, Yaw(truth.box.orientation) * 180 / M_PI,
+              truth.box.position.x, truth.box.position.y, pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI,
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.x(),
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
               min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist, recover_r, recover_l);

@@ -1,7 +1,13 @@
 #include "pivot/sim/robot_backend.h"
 
+#include <cmath>
+
 namespace pivot {
 namespace sim {
+
+double Yaw(const Quat& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
 
 const std::array<const char*, kNumJoints> kJointNames = {
     "rhy", "rhr", "rhp", "rk",  "rap", "rar",                 // right leg

@@ -197,8 +197,9 @@ class PivotController {
   // Desired upward hand load on the box at sequence time t (see ControllerOptions::box_mass).
   double DesiredVerticalLoad(double t) const;
   void UpdateVerticalOffset(double measured_load, double desired_load);
-  // Left press depth after the force trim (see ControllerOptions::left_trim_gain).
-  double LeftPress(double f_left);
+  // One cycle of holding the box at the sequence time seq_t_: vertical load regulation, left
+  // press trim, impedance step of the right hand, hand targets. Returns the desired load.
+  double HoldBox(double measured_load, double f_right, double f_left);
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
 

@@ -46,6 +46,9 @@ struct Pose {
   Quat orientation;
 };
 
+// Heading of a frame: the rotation about world z of its x axis projected on the floor [rad].
+double Yaw(const Quat& q);
+
 // 6-axis wrench acting ON the robot, expressed at the origin and in the axes of the sensor frame.
 struct Wrench {
   Vec3 force;   // N
