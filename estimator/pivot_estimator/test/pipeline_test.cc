@@ -251,6 +251,27 @@ TEST(Pipeline, InertiaCompensationRemovesTheBiasOfTheBoxDynamics) {
   EXPECT_GE(with.counters().samples + 8, without.counters().samples);
 }
 
+
+// A whole synthetic run through a fresh pipeline: its last estimate, and the larger of the two
+// grasp contact-point errors against the run's truth.
+EstimateOutput FinalEstimate(const RunConfig& c, const PipelineOptions& o, double* grasp_error) {
+  RunSynthesizer synth(Robot(), c);
+  EstimatorPipeline p(Robot(), o);
+  std::vector<EstimateOutput> out;
+  p.AddPlan(c.plan, &out);
+  SyntheticSample s;
+  while (synth.Next(&s)) {
+    p.AddState(s.state, &out);
+    p.AddStatus(s.status, &out);
+  }
+  EXPECT_FALSE(out.empty());
+  const EstimateOutput e = out.empty() ? EstimateOutput() : out.back();
+  *grasp_error = 0;
+  for (int h = 0; h < 2; ++h)
+    *grasp_error = std::max(*grasp_error, (e.params.grasp[h].contact_point - c.grasp[h].contact_point).norm());
+  return e;
+}
+
 TEST(Pipeline, AccuracyOverSeedsWithAndWithoutBoxDynamics) {
   // Matched model (compensation exactly when the data have the box's inertial forces): the
   // paper bounds for every seed. Mismatched: printed for the README (the bias is the point).
@@ -262,18 +283,8 @@ TEST(Pipeline, AccuracyOverSeedsWithAndWithoutBoxDynamics) {
         c.seed = static_cast<std::uint32_t>(seed);
         PipelineOptions o;
         o.compensate_box_inertia = comp == 1;
-        RunSynthesizer synth(Robot(), c);
-        EstimatorPipeline p(Robot(), o);
-        std::vector<EstimateOutput> out;
-        p.AddPlan(c.plan, &out);
-        SyntheticSample s;
-        while (synth.Next(&s)) {
-          p.AddState(s.state, &out);
-          p.AddStatus(s.status, &out);
-        }
-        const auto& e = out.back();
         double g = 0;
-        for (int h = 0; h < 2; ++h) g = std::max(g, (e.params.grasp[h].contact_point - c.grasp[h].contact_point).norm());
+        const EstimateOutput e = FinalEstimate(c, o, &g);
         std::printf("dynamics %d compensation %d seed %d: mass %+.2f %%, CoM horizontal %.1f mm, z %.3f, grasp %.2f mm\n",
                     dyn, comp, seed, 100 * (e.params.mass - c.mass) / c.mass,
                     1e3 * (e.params.com - c.com).head<2>().norm(), e.params.com.z(), 1e3 * g);
@@ -300,18 +311,8 @@ TEST(Pipeline, HeavierOffCentreBoxWithGraspsThreeCentimetresOff) {
   c.grasp[0].contact_point += Eigen::Vector3d(0.03, 0.0, 0.0);
   c.grasp[1].contact_point += Eigen::Vector3d(-0.01, 0.0, 0.028);
   c.seed = seed;
-  RunSynthesizer synth(Robot(), c);
-  EstimatorPipeline p(Robot(), PipelineOptions());
-  std::vector<EstimateOutput> out;
-  p.AddPlan(c.plan, &out);
-  SyntheticSample s;
-  while (synth.Next(&s)) {
-    p.AddState(s.state, &out);
-    p.AddStatus(s.status, &out);
-  }
-  const EstimateOutput& e = out.back();
   double g = 0;
-  for (int h = 0; h < 2; ++h) g = std::max(g, (e.params.grasp[h].contact_point - c.grasp[h].contact_point).norm());
+  const EstimateOutput e = FinalEstimate(c, PipelineOptions(), &g);
   std::printf("mass %.4f kg (truth 6), CoM (%.4f, %.4f, %.4f), grasp error %.2f mm: %s\n", e.params.mass,
               e.params.com.x(), e.params.com.y(), e.params.com.z(), 1e3 * g, e.message.c_str());
   EXPECT_NEAR(e.params.mass, c.mass, 0.03 * c.mass);
