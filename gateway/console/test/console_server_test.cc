@@ -1,0 +1,2 @@
+#include <gtest/gtest.h>
+TEST(ConsoleServerPending, NotYet) { GTEST_SKIP() << "written next"; }
