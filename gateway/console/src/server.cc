@@ -181,6 +181,12 @@ struct ConsoleServer::Impl : std::enable_shared_from_this<ConsoleServer::Impl> {
   std::vector<ChannelInfo> ChannelInfos(bool json_mode) const;
   static ChannelInfo ForMode(const ChannelInfo& info, bool json_mode);
   bool Publish(const Command& command, std::string* error);
+  int MatchedReaders(const std::string& topic) const {
+    if (topic == kGoalTopic) return goal_writer->MatchedReaders();
+    if (topic == kCancelTopic) return cancel_writer->MatchedReaders();
+    if (topic == kEStopTopic) return estop_writer->MatchedReaders();
+    return -1;
+  }
   void Broadcast(const std::function<void(WsSession&)>& fn);
 };
 
@@ -369,6 +375,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::string error;
     if (!impl_.Publish(command, &error)) throw CommandError(error);
     spdlog::info("console client {}: published {}", id_, Describe(command));
+    if (impl_.MatchedReaders(it->second.topic) == 0) {
+      // Written, but nobody listens: say so rather than let the operator wait for an answer.
+      SendStatus(StatusLevel::kWarning, "published " + Describe(command) + ", but no reader of " +
+                                            it->second.topic + " is on the mesh (is operator_gateway running?)");
+    }
   }
 
   void SendData(uint32_t sub, const Channel& channel, const Pending& sample, const std::string* json_text) {
@@ -767,5 +778,7 @@ std::vector<std::string> ConsoleServer::Channels() const {
 }
 
 const ConsoleCounters& ConsoleServer::counters() const { return impl_->counters; }
+
+int ConsoleServer::MatchedReaders(const std::string& topic) const { return impl_->MatchedReaders(topic); }
 
 }  // namespace pivot::console

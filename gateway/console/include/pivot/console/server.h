@@ -96,6 +96,9 @@ class ConsoleServer {
   /// Topics offered as channels so far.
   std::vector<std::string> Channels() const;
   const ConsoleCounters& counters() const;
+  /// Readers matched by the console's writer of a publishable topic (command_codec.h); -1 for
+  /// other topics. A client publishing while this is 0 gets a warning status.
+  int MatchedReaders(const std::string& topic) const;
 
   struct Impl;  ///< opaque (Boost.Beast stays out of this header)
 
