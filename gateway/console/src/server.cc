@@ -1,6 +1,8 @@
 #include "pivot/console/server.h"
 
+#include <algorithm>
 #include <cctype>
+#include <deque>
 #include <cstdlib>
 #include <future>
 #include <fstream>
@@ -49,6 +51,13 @@ bool IsEventTopic(const std::string& topic) {
   return topic.rfind("pivot/api/", 0) == 0 || topic.rfind("pivot/safety/", 0) == 0 ||
          topic == "pivot/control/plan" || topic == "pivot/control/plan_result" ||
          topic == "pivot/control/command";
+}
+
+// Topics whose writers keep the last sample for late joiners (DESIGN §3 goal state, the latched
+// plan, e-stops). A transient-local reader gets that history but cannot match a volatile writer,
+// so these get both readers, and samples both deliver are passed on once.
+bool IsLatchedTopic(const std::string& topic) {
+  return topic == "pivot/api/goal_state" || topic == "pivot/control/plan" || topic == "pivot/safety/estop";
 }
 
 std::string ContentType(const std::string& path) {
@@ -121,6 +130,8 @@ class WsSession;
 // Stop() instead of reaching a destroyed server.
 struct Ingress {
   std::mutex mutex;
+  // Latched channels: (writer GUID, source time) of recent samples, to pass each on once.
+  std::map<uint32_t, std::deque<std::pair<std::string, int64_t>>> recent;
   bool open = true;
   bool wake_posted = false;
   BoundedQueue<Pending> queue;
@@ -591,16 +602,22 @@ void ConsoleServer::Impl::Poll() {
     channel->type = type;
     channel->expendable = !IsEventTopic(t.name);
     const uint32_t id = channel->info.id;
+    const bool latched = IsLatchedTopic(t.name);
     try {
       std::weak_ptr<Ingress> weak = ingress;
-      subscribe_node.CreateRawReader(
-          t.name, pivot::bag::RawTypeFor(*type), pivot::mesh::profile::kStream,
-          [weak, id, expendable = channel->expendable](const pivot::mesh::RawSample& sample,
-                                                       const pivot::mesh::SampleMeta& meta) {
+      auto on_sample = [weak, id, latched, expendable = channel->expendable](const pivot::mesh::RawSample& sample,
+                                                                               const pivot::mesh::SampleMeta& meta) {
             auto in = weak.lock();
             if (!in) return;
             std::lock_guard<std::mutex> lock(in->mutex);
             if (!in->open) return;
+            if (latched) {
+              auto& recent = in->recent[id];
+              const std::pair<std::string, int64_t> key(std::string(meta.publisher_guid), meta.source_timestamp_ns);
+              if (std::find(recent.begin(), recent.end(), key) != recent.end()) return;
+              recent.push_back(key);
+              if (recent.size() > 256) recent.pop_front();
+            }
             ++in->counters->received;
             const int64_t ts = meta.source_timestamp_ns > 0 ? meta.source_timestamp_ns : meta.reception_timestamp_ns;
             const size_t dropped = in->queue.Push(Pending{id, static_cast<uint64_t>(ts), sample.bytes},
@@ -610,7 +627,10 @@ void ConsoleServer::Impl::Poll() {
               in->wake_posted = true;
               in->wake();
             }
-          });
+          };
+      const auto raw_type = pivot::bag::RawTypeFor(*type);
+      subscribe_node.CreateRawReader(t.name, raw_type, pivot::mesh::profile::kStream, on_sample);
+      if (latched) subscribe_node.CreateRawReader(t.name, raw_type, pivot::mesh::profile::kLatched, on_sample);
     } catch (const std::exception& e) {
       spdlog::warn("console: cannot subscribe to '{}': {}", t.name, e.what());
       continue;
