@@ -1,0 +1,183 @@
+#pragma once
+// The operator gateway's closed loop (issue 7), DDS-free: goals in, goal states, pivot plans and
+// controller commands out. The executable feeds it what it receives (goals, cancels, controller
+// status, plan results, robot state stamps, wall-clock ticks) from ONE thread and publishes the
+// actions it returns, in order.
+//
+// Per goal: ACCEPTED -> (COMMAND_RESET if the controller was held or faulted, wait for IDLE) ->
+// plan from the estimated box pose (PlanPivotSequence) -> send the first cycle only
+// (plan_cycle.h) -> wait for PHASE_DONE of that plan id -> take the estimated pose -> replan ...
+// SUCCEEDED when the estimated pose is within the goal's tolerances. ABORTED with a reason on a
+// refused plan, PHASE_FAULT, a fall (waist too low or tilted), the controller's status going
+// silent while it should run a plan (sim time from the robot's state stamps, and wall time), the
+// goal's time limit (sim time) or a planner failure. Cancel and preemption: COMMAND_HOLD (the
+// controller's stable hold), CANCELED; a COMMAND_RESET goes out before the next plan.
+//
+// Time: sim time is ControlStatus.stamp / RobotState.stamp (the mesh clock; lockstep runs are not
+// wall-clock); wall time only for the silence deadman and the EXECUTING rate (>= 2 Hz of both).
+//
+// Box pose: the controller's estimate (ControlStatus.box_estimate_valid) when it has one; until
+// then the gateway's own prediction (the plan's predicted final pose after a cycle, the plan's
+// pose of the moment while one runs). The ground truth is never used.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pivot/operator_gateway/goal_tracker.h"
+#include "pivot/operator_gateway/goal_validation.h"
+#include "pivot/operator_gateway/plan_cycle.h"
+
+namespace pivot::operator_gateway {
+
+// Controller phases (idl/control.idl ControlPhase, same order).
+enum class Phase { kIdle, kApproach, kGrasp, kManipulate, kStep, kRelease, kDone, kFault };
+
+// What the executive reads of one ControlStatus.
+struct ControlSnapshot {
+  double stamp = 0.0;  // mesh clock [s]
+  std::uint64_t step = 0;
+  Phase phase = Phase::kIdle;
+  std::string plan_id;
+  std::string message;
+  int segment_index = -1;  // item index of the running plan, -1 before
+  bool box_estimate_valid = false;
+  pg::FloorPose box_estimate;  // from box_position / box_orientation
+  pg::FloorPose box_planned;   // the plan's box pose now (floor projection)
+  double base_x = 0.0, base_y = 0.0, base_z = 0.0;  // waist position estimate [m]
+  double base_yaw = 0.0;
+  double base_tilt_rad = 0.0;  // angle between the waist z axis and the vertical
+};
+
+struct PlanAnswer {
+  std::string plan_id;
+  bool accepted = false;
+  std::string reason;
+  pg::FloorPose predicted_final;
+};
+
+// A PivotPlan to send (box size, mass and grasp come from the GatewayModel).
+struct PlanRequest {
+  std::string plan_id;
+  pg::FloorPose box_pose;
+  double start_time = 0.0;  // mesh time at which the controller starts it
+  std::vector<pg::PivotStep> items;
+};
+
+enum class CommandKind { kHold, kReset };
+struct CommandRequest {
+  CommandKind kind = CommandKind::kHold;
+  std::string reason;
+};
+
+// Everything to publish after one input, in this order: goal states, commands, plans.
+struct Actions {
+  std::vector<GoalUpdate> updates;
+  std::vector<CommandRequest> commands;
+  std::vector<PlanRequest> plans;
+  bool empty() const { return updates.empty() && commands.empty() && plans.empty(); }
+};
+
+struct ExecutiveOptions {
+  ValidationOptions validation;
+  // Primitives per cycle (2: a right and a left pivot). Valid >= 1.
+  int cycle_primitives = 2;
+  // Goal time limit in sim seconds from acceptance. Default 600 s. Valid > 0.
+  double goal_time_limit_s = 600.0;
+  // The controller's status silent this long while the robot's state advances: ABORTED [sim s].
+  double status_silence_sim_s = 1.0;
+  // No status at all for this long of wall time while a plan should run: ABORTED [s]. 2 s:
+  // a lockstep mesh on a loaded 2-core machine can pause for a second.
+  double status_silence_wall_s = 2.0;
+  // No plan result within this wall time after a plan was sent: ABORTED [s].
+  double plan_answer_timeout_wall_s = 3.0;
+  // No IDLE after COMMAND_RESET within this wall time: ABORTED [s].
+  double reset_timeout_wall_s = 5.0;
+  // A plan starts this much sim time after the latest status, so that a lockstep run repeats
+  // (the plan's arrival time over DDS does not). Default 0.2 s.
+  double plan_start_delay_s = 0.2;
+  // Fall: waist below this height [m] or tilted more than max_base_tilt_rad.
+  double min_base_height_m = 0.45;
+  double max_base_tilt_rad = 0.7854;  // 45 deg
+  // EXECUTING updates at least this often in wall time and in sim time [s] (>= 2 Hz: 0.25 s).
+  double executing_period_s = 0.25;
+  // Most cycles one goal may take before it is aborted as not converging.
+  int max_cycles = 200;
+  bool IsValid(std::string* why) const;
+};
+
+class Executive {
+ public:
+  // Throws std::invalid_argument if the model or options are invalid. `initial_box` is what the
+  // operator knows of the box at start (--box-pose).
+  Executive(GatewayModel model, ExecutiveOptions options, pg::FloorPose initial_box);
+
+  void OnGoal(const GoalRequest& goal, double wall_s, Actions* out);
+  void OnCancel(const std::string& goal_id, double wall_s, Actions* out);
+  void OnStatus(const ControlSnapshot& status, double wall_s, Actions* out);
+  void OnPlanResult(const PlanAnswer& answer, double wall_s, Actions* out);
+  // Stamp of a robot state sample (the sim-time silence check).
+  void OnRobotStamp(double stamp, double wall_s, Actions* out);
+  // Called at least every ~50 ms of wall time.
+  void OnWallTick(double wall_s, Actions* out);
+
+  // Latest estimated box pose and robot stance (what validation and planning use).
+  const pg::FloorPose& box_pose() const { return box_; }
+  Stance robot_stance() const;
+  const GoalTracker& tracker() const { return tracker_; }
+  const GatewayModel& model() const { return model_; }
+  // Cycles the active (or last) goal ran so far.
+  int cycles() const { return cycle_count_; }
+
+ private:
+  enum class State { kNone, kResetting, kAwaitResult, kRunning };
+  void StartGoal(double wall_s, Actions* out);
+  void PlanCycle(double wall_s, Actions* out);
+  void Abort(const std::string& reason, bool hold, Actions* out);
+  void Succeed(Actions* out);
+  void Hold(const std::string& reason, Actions* out);
+  void MaybeExecuting(double stamp, double wall_s, bool force, Actions* out);
+  bool WithinTolerance() const;
+  std::uint32_t StepsDoneNow() const;
+  void UpdateBoxFromStatus(const ControlSnapshot& s);
+
+  GatewayModel model_;
+  ExecutiveOptions options_;
+  GoalTracker tracker_;
+  pg::FloorPose box_;
+
+  // Latest controller status and robot state.
+  bool have_status_ = false;
+  ControlSnapshot status_;
+  double status_wall_ = 0.0;
+  double robot_stamp_ = 0.0;
+  bool have_robot_stamp_ = false;
+
+  // The active goal.
+  State state_ = State::kNone;
+  GoalRequest goal_;
+  double position_tolerance_ = kDefaultPositionTolerance;
+  double yaw_tolerance_ = kDefaultYawTolerance;
+  double goal_start_stamp_ = 0.0;
+  bool goal_start_known_ = false;
+  double state_wall_ = 0.0;        // wall time the current state was entered
+  int cycle_count_ = 0;
+  std::uint32_t items_done_ = 0;   // primitives + steps completed in earlier cycles
+  std::uint32_t plan_items_ = 0;   // primitives + steps of the current full plan
+  std::string plan_id_;            // plan of the running cycle
+  Cycle cycle_;
+  double plan_start_time_ = 0.0;   // start_time of the running cycle's plan
+  double reset_stamp_ = 0.0;       // latest status stamp when the reset went out
+  bool seen_active_ = false;       // a status of plan_id_ in a running phase was seen
+  std::uint64_t plan_seq_ = 0;
+  double last_exec_stamp_ = -1e300;
+  double last_exec_wall_ = -1e300;
+
+  // The controller: held by us (cancel/abort) and so to be reset before the next plan.
+  bool needs_reset_ = false;
+  bool held_ = false;
+  double hold_wall_ = -1e300;
+};
+
+}  // namespace pivot::operator_gateway

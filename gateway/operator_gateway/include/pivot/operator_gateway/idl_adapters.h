@@ -1,0 +1,38 @@
+#pragma once
+// The operator gateway's thin DDS adapters: generated IDL types (idl/operator_api.idl,
+// idl/control.idl) <-> the DDS-free structs of the core. No entities here, only conversions and
+// the CDR decoding the fuzz tests exercise.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/operator_api.h>
+
+#include "pivot/operator_gateway/executive.h"
+
+namespace pivot::operator_gateway {
+
+GoalRequest FromIdl(const pivot::api::MoveBoxGoal& g);
+ControlSnapshot FromIdl(const pivot::control::ControlStatus& s);
+PlanAnswer FromIdl(const pivot::control::PlanResult& r);
+
+pivot::api::GoalState ToIdl(const GoalUpdate& u);
+pivot::api::GoalStatus ToIdl(GoalStatus s);
+GoalStatus FromIdl(pivot::api::GoalStatus s);
+// The PivotPlan of a request (box, mass, grasp from the model). Throws std::length_error beyond
+// 64 items (the plan's sequence bound).
+pivot::control::PivotPlan ToIdl(const PlanRequest& r, const GatewayModel& model);
+pivot::control::ControlCommand ToIdl(const CommandRequest& c, std::uint64_t seq);
+
+// Floor pose of a box frame given as position [x y z] and quaternion [w x y z].
+pg::FloorPose FloorOf(const std::array<double, 3>& position, const std::array<double, 4>& wxyz);
+
+// Decodes a serialized MoveBoxGoal (encapsulation header + CDR body, as on the wire). Nothing
+// when the bytes do not decode. Never throws.
+std::optional<pivot::api::MoveBoxGoal> DecodeMoveBoxGoal(const std::uint8_t* data, std::size_t size);
+// Serializes a goal exactly as the wire does (for tests and seeds).
+std::vector<std::uint8_t> EncodeMoveBoxGoal(const pivot::api::MoveBoxGoal& g);
+
+}  // namespace pivot::operator_gateway

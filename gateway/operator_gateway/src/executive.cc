@@ -1,0 +1,390 @@
+#include "pivot/operator_gateway/executive.h"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace pivot::operator_gateway {
+
+namespace {
+
+std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, format, a, b, c);
+  return buf;
+}
+
+constexpr double kResetSettleSim = 0.25;   // s
+constexpr double kResetSettleWall = 0.05;  // s
+
+bool Running(Phase p) {
+  return p == Phase::kApproach || p == Phase::kGrasp || p == Phase::kManipulate ||
+         p == Phase::kStep || p == Phase::kRelease;
+}
+
+const char* PhaseText(Phase p) {
+  switch (p) {
+    case Phase::kIdle: return "idle";
+    case Phase::kApproach: return "approach";
+    case Phase::kGrasp: return "grasp";
+    case Phase::kManipulate: return "manipulate";
+    case Phase::kStep: return "step";
+    case Phase::kRelease: return "release";
+    case Phase::kDone: return "done";
+    case Phase::kFault: return "fault";
+  }
+  return "?";
+}
+
+}  // namespace
+
+bool ExecutiveOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!validation.IsValid(why)) return false;
+  if (cycle_primitives < 1) return fail("cycle_primitives must be >= 1");
+  const struct {
+    const char* name;
+    double v;
+  } positive[] = {{"goal_time_limit_s", goal_time_limit_s},
+                  {"status_silence_sim_s", status_silence_sim_s},
+                  {"status_silence_wall_s", status_silence_wall_s},
+                  {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s},
+                  {"reset_timeout_wall_s", reset_timeout_wall_s},
+                  {"min_base_height_m", min_base_height_m},
+                  {"max_base_tilt_rad", max_base_tilt_rad},
+                  {"executing_period_s", executing_period_s}};
+  for (const auto& f : positive) {
+    if (!std::isfinite(f.v) || f.v <= 0.0) return fail(std::string(f.name) + " must be finite and > 0");
+  }
+  if (executing_period_s > 0.5) return fail("executing_period_s must be <= 0.5 (>= 2 Hz updates)");
+  if (!std::isfinite(plan_start_delay_s) || plan_start_delay_s < 0.0)
+    return fail("plan_start_delay_s must be finite and >= 0");
+  if (max_cycles < 1) return fail("max_cycles must be >= 1");
+  if (why) why->clear();
+  return true;
+}
+
+Executive::Executive(GatewayModel model, ExecutiveOptions options, pg::FloorPose initial_box)
+    : model_(std::move(model)), options_(std::move(options)), box_(initial_box) {
+  std::string why;
+  if (!model_.IsValid(&why)) throw std::invalid_argument("gateway model: " + why);
+  if (!options_.IsValid(&why)) throw std::invalid_argument("executive options: " + why);
+  if (!std::isfinite(box_.x) || !std::isfinite(box_.y) || !std::isfinite(box_.yaw))
+    throw std::invalid_argument("initial box pose has a non-finite number");
+}
+
+Stance Executive::robot_stance() const {
+  // Before the first status the robot stands at the world origin (DESIGN §3: the world frame is
+  // the robot's initial mid-feet point).
+  if (!have_status_) return Stance{};
+  return Stance{status_.base_x, status_.base_y, status_.base_yaw};
+}
+
+bool Executive::WithinTolerance() const {
+  const double d = std::hypot(box_.x - goal_.target.x, box_.y - goal_.target.y);
+  const double dyaw = std::abs(pg::WrapAngle(box_.yaw - goal_.target.yaw));
+  return d <= position_tolerance_ && dyaw <= yaw_tolerance_;
+}
+
+std::uint32_t Executive::StepsDoneNow() const {
+  std::uint32_t done = items_done_;
+  if (state_ != State::kRunning || !have_status_ || status_.plan_id != plan_id_) return done;
+  // Items of the running cycle completed so far: the controller's segment index counts the
+  // plan's items (incline, rotate, incline, step ...); a primitive counts when its last incline
+  // is behind, a step when it is.
+  const int seg = status_.phase == Phase::kDone || status_.phase == Phase::kRelease
+                      ? static_cast<int>(cycle_.items.size())
+                      : status_.segment_index;
+  for (int i = 0; i < seg && i < static_cast<int>(cycle_.items.size()); ++i) {
+    const auto& it = cycle_.items[static_cast<std::size_t>(i)];
+    if (it.type == pg::StepType::kStep) {
+      ++done;
+    } else if (it.type == pg::StepType::kIncline && i > 0 &&
+               cycle_.items[static_cast<std::size_t>(i - 1)].type == pg::StepType::kRotate) {
+      ++done;
+    }
+  }
+  return done;
+}
+
+void Executive::UpdateBoxFromStatus(const ControlSnapshot& s) {
+  if (s.box_estimate_valid) {
+    box_ = s.box_estimate;
+  } else if (state_ == State::kRunning && s.plan_id == plan_id_ && seen_active_ && Running(s.phase)) {
+    box_ = s.box_planned;  // the gateway's own prediction of the moment
+  }
+}
+
+void Executive::MaybeExecuting(double stamp, double wall_s, bool force, Actions* out) {
+  if (!tracker_.active()) return;
+  if (!force && stamp - last_exec_stamp_ < options_.executing_period_s &&
+      wall_s - last_exec_wall_ < options_.executing_period_s)
+    return;
+  last_exec_stamp_ = stamp;
+  last_exec_wall_ = wall_s;
+  tracker_.Executing(StepsDoneNow(), plan_items_ + items_done_, box_, &out->updates);
+}
+
+void Executive::Hold(const std::string& reason, Actions* out) {
+  out->commands.push_back(CommandRequest{CommandKind::kHold, reason});
+  held_ = true;
+  needs_reset_ = true;
+}
+
+void Executive::Abort(const std::string& reason, bool hold, Actions* out) {
+  if (hold) Hold("goal '" + goal_.goal_id + "' aborted", out);
+  tracker_.Finish(GoalStatus::kAborted, reason, box_, StepsDoneNow(), plan_items_ + items_done_, &out->updates);
+  state_ = State::kNone;
+}
+
+void Executive::Succeed(Actions* out) {
+  tracker_.Finish(GoalStatus::kSucceeded, "", box_, items_done_, items_done_, &out->updates);
+  state_ = State::kNone;
+}
+
+void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
+  ValidationContext ctx;
+  ctx.box_pose = box_;
+  const Stance st = robot_stance();
+  ctx.robot = pg::FloorPose{st.x, st.y, st.yaw};
+  ctx.id_used = [this](const std::string& id) { return tracker_.IsUsed(id); };
+  ValidationResult v = ValidateGoal(goal, model_, ctx, options_.validation);
+  if (!v.ok) {
+    tracker_.Reject(goal.goal_id, v.reason, box_, &out->updates);
+    return;
+  }
+  const std::uint32_t planned =
+      static_cast<std::uint32_t>(v.plan.summary.primitives + v.plan.summary.robot_steps);
+  const auto preempted = tracker_.Accept(goal.goal_id, box_, planned, &out->updates);
+  if (preempted && (state_ == State::kRunning || state_ == State::kAwaitResult)) {
+    Hold("goal '" + *preempted + "' preempted by '" + goal.goal_id + "'", out);
+  }
+  goal_ = goal;
+  position_tolerance_ = v.position_tolerance;
+  yaw_tolerance_ = v.yaw_tolerance;
+  goal_start_known_ = have_status_;
+  goal_start_stamp_ = have_status_ ? status_.stamp : 0.0;
+  cycle_count_ = 0;
+  items_done_ = 0;
+  plan_items_ = planned;
+  plan_id_.clear();
+  last_exec_stamp_ = last_exec_wall_ = -1e300;
+  state_ = State::kNone;
+  StartGoal(wall_s, out);
+}
+
+void Executive::StartGoal(double wall_s, Actions* out) {
+  if (WithinTolerance()) {
+    Succeed(out);
+    return;
+  }
+  if (needs_reset_ || (have_status_ && status_.phase == Phase::kFault)) {
+    out->commands.push_back(CommandRequest{CommandKind::kReset, "goal '" + goal_.goal_id + "'"});
+    state_ = State::kResetting;
+    state_wall_ = wall_s;
+    reset_stamp_ = have_status_ ? status_.stamp : 0.0;
+    needs_reset_ = false;
+    held_ = false;
+    return;
+  }
+  PlanCycle(wall_s, out);
+}
+
+void Executive::PlanCycle(double wall_s, Actions* out) {
+  if (WithinTolerance()) {
+    Succeed(out);
+    return;
+  }
+  if (cycle_count_ >= options_.max_cycles) {
+    Abort("the box did not converge to the target within " + std::to_string(options_.max_cycles) +
+              " pivot cycles",
+          false, out);
+    return;
+  }
+  if (have_status_ && Running(status_.phase) && status_.plan_id != plan_id_) {
+    Abort("the controller is busy with another plan ('" + status_.plan_id + "', " +
+              PhaseText(status_.phase) + ")",
+          false, out);
+    return;
+  }
+  const pg::PlannerOptions po =
+      PlannerOptionsFor(options_.validation.planner, position_tolerance_, yaw_tolerance_);
+  pg::FloorPose target = goal_.target;
+  target.yaw = pg::WrapAngle(target.yaw);
+  const pg::Plan plan = pg::PlanPivotSequence(model_.box, box_, target, po);
+  if (!plan.ok) {
+    Abort(Fmt("replanning from the box's estimated pose (%.3f, %.3f, %.3f) failed: ", box_.x, box_.y,
+              box_.yaw) +
+              plan.reason,
+          false, out);
+    return;
+  }
+  if (plan.steps.empty()) {  // within half the tolerance by the planner's own check
+    Succeed(out);
+    return;
+  }
+  cycle_ = MakeCycle(model_.box, plan, robot_stance(), po, options_.cycle_primitives);
+  // Items still to do: this cycle's (its steps re-derived) and the plan's beyond the cycle.
+  std::uint32_t rest = 0;
+  const std::size_t n = FirstCycleLength(plan.steps, options_.cycle_primitives);
+  for (std::size_t i = n; i < plan.steps.size(); ++i)
+    rest += plan.steps[i].type == pg::StepType::kStep || plan.steps[i].type == pg::StepType::kRotate;
+  plan_items_ = static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps) + rest;
+  ++cycle_count_;
+  ++plan_seq_;
+  // string<64>: keep the id's head, the cycle number identifies the plan.
+  const std::string suffix = "#" + std::to_string(cycle_count_) + "." + std::to_string(plan_seq_);
+  plan_id_ = goal_.goal_id.substr(0, 64 - suffix.size()) + suffix;
+  PlanRequest req;
+  req.plan_id = plan_id_;
+  req.box_pose = box_;
+  req.start_time = have_status_ ? status_.stamp + options_.plan_start_delay_s : 0.0;
+  plan_start_time_ = req.start_time;
+  req.items = cycle_.items;
+  out->plans.push_back(std::move(req));
+  seen_active_ = false;
+  held_ = false;
+  state_ = State::kAwaitResult;
+  state_wall_ = wall_s;
+  MaybeExecuting(have_status_ ? status_.stamp : 0.0, wall_s, true, out);
+}
+
+void Executive::OnCancel(const std::string& goal_id, double, Actions* out) {
+  if (!tracker_.active() || *tracker_.active() != goal_id) return;  // unknown / finished: ignored
+  const bool controller_busy = state_ == State::kRunning || state_ == State::kAwaitResult;
+  if (controller_busy) Hold("goal '" + goal_id + "' canceled", out);
+  tracker_.Cancel(goal_id, "canceled by the operator", box_, &out->updates);
+  state_ = State::kNone;
+}
+
+void Executive::OnPlanResult(const PlanAnswer& answer, double wall_s, Actions* out) {
+  if (answer.plan_id != plan_id_ || plan_id_.empty()) return;
+  if (state_ != State::kAwaitResult) {
+    // Our plan was accepted after its goal ended (cancel/preempt while it travelled): the swap
+    // would un-hold the controller, so hold again.
+    if (answer.accepted && held_) Hold("plan '" + answer.plan_id + "' of an ended goal", out);
+    return;
+  }
+  if (!answer.accepted) {
+    Abort("the controller refused the plan: " + answer.reason, false, out);
+    return;
+  }
+  cycle_.predicted_final = answer.predicted_final;
+  state_ = State::kRunning;
+  state_wall_ = wall_s;
+}
+
+void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) {
+  status_ = s;
+  have_status_ = true;
+  status_wall_ = wall_s;
+  if (!goal_start_known_ && tracker_.active()) {
+    goal_start_known_ = true;
+    goal_start_stamp_ = s.stamp;
+  }
+  // A plan of ours running though its goal ended (it was swapped in after the hold): hold again,
+  // at most every 0.2 s.
+  if (!tracker_.active() && held_ && s.plan_id == plan_id_ && !plan_id_.empty() &&
+      Running(s.phase) && wall_s - hold_wall_ > 0.2) {
+    hold_wall_ = wall_s;
+    out->commands.push_back(CommandRequest{CommandKind::kHold, "plan of an ended goal"});
+  }
+  UpdateBoxFromStatus(s);
+  if (!tracker_.active()) return;
+  // Fall: the controller's waist estimate says the robot is down.
+  if (s.base_z < options_.min_base_height_m || s.base_tilt_rad > options_.max_base_tilt_rad) {
+    Abort(Fmt("the robot fell (waist at %.2f m, tilted %.0f deg)", s.base_z, s.base_tilt_rad * 180.0 / M_PI),
+          true, out);
+    return;
+  }
+  if (goal_start_known_ && s.stamp - goal_start_stamp_ > options_.goal_time_limit_s) {
+    Abort(Fmt("the goal's time limit of %g s (sim time) ran out", options_.goal_time_limit_s), true, out);
+    return;
+  }
+  switch (state_) {
+    case State::kResetting:
+      // IDLE some sim time after the reset went out, so the reset has been applied and cannot
+      // hit the plan that follows (command and plan travel on different topics).
+      if (s.phase == Phase::kIdle && s.stamp >= reset_stamp_ + kResetSettleSim &&
+          wall_s - state_wall_ >= kResetSettleWall)
+        PlanCycle(wall_s, out);
+      break;
+    case State::kAwaitResult:
+      break;
+    case State::kRunning:
+      if (s.plan_id != plan_id_) break;
+      if (Running(s.phase)) seen_active_ = true;
+      if (s.phase == Phase::kIdle && s.stamp > plan_start_time_ + 0.5) {
+        Abort("the controller dropped the plan (it is idle)", false, out);
+        return;
+      }
+      if (s.phase == Phase::kFault && (seen_active_ || s.stamp >= plan_start_time_)) {
+        Abort("controller fault: " + (s.message.empty() ? std::string("no reason given") : s.message),
+              false, out);
+        needs_reset_ = true;
+        return;
+      }
+      if (s.phase == Phase::kDone && seen_active_) {
+        items_done_ += static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps);
+        if (!s.box_estimate_valid) box_ = cycle_.predicted_final;
+        plan_id_.clear();
+        state_ = State::kNone;
+        PlanCycle(wall_s, out);
+        return;
+      }
+      break;
+    case State::kNone:
+      break;
+  }
+  MaybeExecuting(s.stamp, wall_s, false, out);
+}
+
+void Executive::OnRobotStamp(double stamp, double wall_s, Actions* out) {
+  robot_stamp_ = stamp;
+  have_robot_stamp_ = true;
+  if (!tracker_.active() || state_ != State::kRunning || !have_status_) return;
+  if (stamp - status_.stamp > options_.status_silence_sim_s) {
+    Abort(Fmt("the controller's status went silent for %.1f s of sim time while it ran the plan",
+              stamp - status_.stamp),
+          true, out);
+    return;
+  }
+  (void)wall_s;
+}
+
+void Executive::OnWallTick(double wall_s, Actions* out) {
+  if (!tracker_.active()) return;
+  switch (state_) {
+    case State::kAwaitResult:
+      if (wall_s - state_wall_ > options_.plan_answer_timeout_wall_s) {
+        Abort(Fmt("the controller did not answer the plan within %g s", options_.plan_answer_timeout_wall_s),
+              true, out);
+        return;
+      }
+      break;
+    case State::kResetting:
+      if (wall_s - state_wall_ > options_.reset_timeout_wall_s) {
+        Abort(Fmt("the controller did not come back to idle within %g s of the reset",
+                  options_.reset_timeout_wall_s),
+              false, out);
+        return;
+      }
+      break;
+    case State::kRunning:
+      if (wall_s - std::max(status_wall_, state_wall_) > options_.status_silence_wall_s) {
+        Abort(Fmt("the controller's status went silent for %.1f s of wall time while it ran the plan",
+                  wall_s - std::max(status_wall_, state_wall_)),
+              true, out);
+        return;
+      }
+      break;
+    case State::kNone:
+      break;
+  }
+  MaybeExecuting(have_status_ ? status_.stamp : 0.0, wall_s, false, out);
+}
+
+}  // namespace pivot::operator_gateway

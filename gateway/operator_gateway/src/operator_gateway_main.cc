@@ -1,0 +1,279 @@
+// operator_gateway: "move the box to this pose" over DDS (DESIGN §3, issue 7).
+//
+// Topics (README topic table):
+//   reads  pivot/api/goal (MoveBoxGoal, event: reliable, volatile)
+//   reads  pivot/api/cancel (CancelGoal, event: reliable, volatile)
+//   writes pivot/api/goal_state (GoalState, latched: reliable, transient-local, keep-last 1 per goal)
+//   writes pivot/control/plan (PivotPlan, latched) one pivot cycle at a time
+//   reads  pivot/control/plan_result (PlanResult, event)
+//   writes pivot/control/command (ControlCommand, event): hold on cancel, reset before a plan
+//   reads  pivot/control/status (ControlStatus, stream): phase, box estimate, waist pose
+//   reads  pivot/robot/state (RobotState, stream): its stamp only (sim-time deadman)
+// Never pivot/sim/ground_truth.
+//
+// Threads: DDS listener threads only copy what arrives into an inbox (a FIFO for goals, cancels
+// and plan results; one latest-value slot each for status and robot stamp) and wake the
+// executive thread (Run), which owns the Executive, plans (about 1 ms, at most ~100 ms) and
+// writes every answer. Nothing blocks a listener thread.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <variant>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/operator_api.h>
+#include <pivot_idl/operator_apiPubSubTypes.h>
+#include <pivot_idl/robot.h>
+#include <pivot_idl/robotPubSubTypes.h>
+
+#include "pivot/mesh/profiles.h"
+#include "pivot/mesh/service.h"
+#include "pivot/operator_gateway/idl_adapters.h"
+
+namespace {
+
+using namespace pivot::mesh;
+namespace og = pivot::operator_gateway;
+namespace pg = pivot::pivot_geometry;
+namespace api = pivot::api;
+namespace ctl = pivot::control;
+using Clock = std::chrono::steady_clock;
+
+// goal_state instances kept registered: Fast DDS's default resource limits allow 10 instances
+// per writer, so the oldest finished goals are unregistered beyond this many.
+constexpr std::size_t kKeptGoalInstances = 8;
+
+struct CancelEvent {
+  std::string goal_id;
+};
+using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer>;
+
+class OperatorGateway : public Service {
+ public:
+  OperatorGateway(og::GatewayModel model, og::ExecutiveOptions options, pg::FloorPose box)
+      : executive_(std::move(model), std::move(options), box), t0_(Clock::now()) {}
+
+  void OnConfigure(ServiceContext& context) override {
+    auto& node = context.node;
+    state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", profile::kLatched);
+    plan_writer_ = &node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", profile::kLatched);
+    command_writer_ = &node.CreateWriter<ctl::ControlCommandPubSubType>("pivot/control/command", profile::kEvent);
+    node.CreateReader<api::MoveBoxGoalPubSubType>(
+        "pivot/api/goal", profile::kEvent,
+        [this](const api::MoveBoxGoal& g, const SampleMeta&) { Push(og::FromIdl(g)); });
+    node.CreateReader<api::CancelGoalPubSubType>(
+        "pivot/api/cancel", profile::kEvent,
+        [this](const api::CancelGoal& c, const SampleMeta&) { Push(CancelEvent{c.goal_id().to_string()}); });
+    node.CreateReader<ctl::PlanResultPubSubType>(
+        "pivot/control/plan_result", profile::kEvent,
+        [this](const ctl::PlanResult& r, const SampleMeta&) { Push(og::FromIdl(r)); });
+    node.CreateReader<ctl::ControlStatusPubSubType>(
+        "pivot/control/status", profile::kStream,
+        [this](const ctl::ControlStatus& s, const SampleMeta&) {
+          og::ControlSnapshot snap = og::FromIdl(s);  // outside the lock
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            status_ = std::move(snap);
+            status_fresh_ = true;
+          }
+          cv_.notify_one();
+        });
+    node.CreateReader<pivot::robot::RobotStatePubSubType>(
+        "pivot/robot/state", profile::kStream,
+        [this](const pivot::robot::RobotState& s, const SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          robot_stamp_ = s.stamp();
+          robot_fresh_ = true;
+        });
+    goals_ = &context.counters.Get("goals");
+    rejected_ = &context.counters.Get("goals_rejected");
+    plans_ = &context.counters.Get("plans_sent");
+    context.set_detail("idle");
+  }
+
+  int Run(ServiceContext& context) override {
+    std::deque<Event> events;
+    og::ControlSnapshot status;
+    while (!context.stop.stop_requested()) {
+      bool have_status = false, have_stamp = false;
+      double stamp = 0.0;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait_for(lock, std::chrono::milliseconds(50),
+                     [&] { return !inbox_.empty() || status_fresh_ || context.stop.stop_requested(); });
+        events.swap(inbox_);
+        if (status_fresh_) {
+          status = status_;
+          status_fresh_ = false;
+          have_status = true;
+        }
+        if (robot_fresh_) {
+          stamp = robot_stamp_;
+          robot_fresh_ = false;
+          have_stamp = true;
+        }
+      }
+      context.loop.BeginCycle();
+      og::Actions actions;
+      for (auto& e : events) {
+        const double wall = Wall();
+        if (auto* g = std::get_if<og::GoalRequest>(&e)) {
+          ++*goals_;
+          spdlog::info("goal '{}': target ({:.3f}, {:.3f}, {:.3f}) tolerances {} m / {} rad", g->goal_id,
+                       g->target.x, g->target.y, g->target.yaw, g->position_tolerance, g->yaw_tolerance);
+          executive_.OnGoal(*g, wall, &actions);
+        } else if (auto* c = std::get_if<CancelEvent>(&e)) {
+          spdlog::info("cancel '{}'", c->goal_id);
+          executive_.OnCancel(c->goal_id, wall, &actions);
+        } else if (auto* r = std::get_if<og::PlanAnswer>(&e)) {
+          executive_.OnPlanResult(*r, wall, &actions);
+        }
+        Publish(context, &actions);
+      }
+      events.clear();
+      if (have_status) executive_.OnStatus(status, Wall(), &actions);
+      if (have_stamp) executive_.OnRobotStamp(stamp, Wall(), &actions);
+      executive_.OnWallTick(Wall(), &actions);
+      Publish(context, &actions);
+      context.loop.EndCycle();
+    }
+    return 0;
+  }
+
+  void OnDeactivate(ServiceContext&) override {
+    state_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+    command_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+  }
+
+ private:
+  double Wall() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+
+  void Push(Event e) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      inbox_.push_back(std::move(e));
+    }
+    cv_.notify_one();
+  }
+
+  void Publish(ServiceContext& context, og::Actions* a) {
+    for (const og::GoalUpdate& u : a->updates) {
+      if (u.status != og::GoalStatus::kExecuting) {
+        spdlog::info("goal '{}' {}{}{} (box {:.3f}, {:.3f}, {:.3f}; steps {}/{})", u.goal_id,
+                     og::GoalStatusName(u.status), u.reason.empty() ? "" : ": ", u.reason, u.box.x, u.box.y,
+                     u.box.yaw, u.steps_done, u.steps_planned);
+        context.set_detail(u.goal_id + " " + og::GoalStatusName(u.status));
+      }
+      if (u.status == og::GoalStatus::kRejected) ++*rejected_;
+      const api::GoalState msg = og::ToIdl(u);
+      state_writer_->Write(msg);
+      Remember(u.goal_id);
+    }
+    for (const og::CommandRequest& c : a->commands) {
+      spdlog::info("controller command {}: {}", c.kind == og::CommandKind::kHold ? "HOLD" : "RESET", c.reason);
+      command_writer_->Write(og::ToIdl(c, ++command_seq_));
+    }
+    for (const og::PlanRequest& p : a->plans) {
+      try {
+        const ctl::PivotPlan plan = og::ToIdl(p, executive_.model());
+        spdlog::info("plan '{}': {} items from box ({:.3f}, {:.3f}, {:.3f}), start at t {:.3f}", p.plan_id,
+                     p.items.size(), p.box_pose.x, p.box_pose.y, p.box_pose.yaw, p.start_time);
+        plan_writer_->Write(plan);
+        ++*plans_;
+      } catch (const std::exception& e) {
+        // A cycle is at most 2 primitives and a few steps: far below 64 items.
+        spdlog::error("plan '{}' not sent: {}", p.plan_id, e.what());
+      }
+    }
+    a->updates.clear();
+    a->commands.clear();
+    a->plans.clear();
+  }
+
+  // Keeps at most kKeptGoalInstances goal_state instances registered (finished ones go first).
+  void Remember(const std::string& id) {
+    for (const auto& k : kept_) {
+      if (k == id) return;
+    }
+    kept_.push_back(id);
+    while (kept_.size() > kKeptGoalInstances) {
+      auto it = kept_.begin();
+      for (; it != kept_.end(); ++it) {
+        const og::GoalUpdate* last = executive_.tracker().Last(*it);
+        const bool active = executive_.tracker().active() && *executive_.tracker().active() == *it;
+        if (!active && (!last || og::IsTerminal(last->status))) break;
+      }
+      if (it == kept_.end()) break;
+      api::GoalState key;
+      key.goal_id(it->substr(0, 64));
+      state_writer_->dds()->unregister_instance(&key, eprosima::fastrtps::rtps::InstanceHandle_t());
+      kept_.erase(it);
+    }
+  }
+
+  og::Executive executive_;
+  Clock::time_point t0_;
+  Writer<api::GoalStatePubSubType>* state_writer_ = nullptr;
+  Writer<ctl::PivotPlanPubSubType>* plan_writer_ = nullptr;
+  Writer<ctl::ControlCommandPubSubType>* command_writer_ = nullptr;
+  std::atomic<std::uint64_t>* goals_ = nullptr;
+  std::atomic<std::uint64_t>* rejected_ = nullptr;
+  std::atomic<std::uint64_t>* plans_ = nullptr;
+  std::uint64_t command_seq_ = 0;
+  std::deque<std::string> kept_;
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Event> inbox_;
+  og::ControlSnapshot status_;
+  bool status_fresh_ = false;
+  double robot_stamp_ = 0.0;
+  bool robot_fresh_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("operator_gateway: accepts \"move the box to this pose\" goals over DDS "
+               "(pivot/api/goal), plans pivot cycles and runs them in a closed loop");
+  CommonOptions common;
+  AddCommonOptions(app, &common);
+  std::vector<double> box_size = {0.2, 0.35, 1.2};
+  std::vector<double> box_pose = {0.38, 0.0, 0.0};
+  og::GatewayModel model;
+  og::ExecutiveOptions options;
+  app.add_option("--box-size", box_size, "box depth x, width y, height z, m (paper: 0.2 0.35 1.2)")->expected(3);
+  app.add_option("--box-mass", model.box_mass, "nominal box mass, kg (paper: 3)");
+  app.add_option("--box-pose", box_pose,
+                 "box footprint centre x y [m] and yaw [rad] at start, world frame (scenes: 0.38 0 0)")
+      ->expected(3);
+  app.add_option("--grasp-height", model.grasp_height, "hand contact height above the bottom face, m (0.62)");
+  app.add_option("--grasp-force", model.grasp_force, "squeeze force f_xd, N (25)");
+  app.add_option("--goal-time-limit", options.goal_time_limit_s, "sim seconds a goal may take (600)");
+  app.add_option("--max-goal-distance", options.validation.max_goal_distance_m,
+                 "reachable floor area: targets within this of the robot, m (3)");
+  app.add_option("--cycle-primitives", options.cycle_primitives, "pivot primitives per closed-loop cycle (2)");
+  app.add_option("--status-timeout", options.status_silence_wall_s,
+                 "wall seconds without controller status while a plan runs before the goal aborts (2)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    model.box = pg::BoxGeometry(box_size[0], box_size[1], box_size[2]);
+    const pg::FloorPose box{box_pose[0], box_pose[1], box_pose[2]};
+    // The robot's stand-off behind the box as the scene starts (robot at the world origin),
+    // kept after every step.
+    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+    options.validation.planner.robot_offset_x_m = c * -box.x + s * -box.y;
+    options.validation.planner.robot_offset_y_m = -s * -box.x + c * -box.y;
+    OperatorGateway gateway(model, options, box);
+    return RunService(gateway, common, "operator_gateway");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "operator_gateway: %s\n", e.what());
+    return 2;
+  }
+}

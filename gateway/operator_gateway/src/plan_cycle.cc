@@ -1,0 +1,119 @@
+#include "pivot/operator_gateway/plan_cycle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace pivot::operator_gateway {
+
+namespace {
+
+Eigen::Vector2d Rot(double a, const Eigen::Vector2d& v) {
+  const double c = std::cos(a), s = std::sin(a);
+  return Eigen::Vector2d(c * v.x() - s * v.y(), s * v.x() + c * v.y());
+}
+
+// Planar pivot of a resting box about the vertical through bottom vertex v (pivot_motion.h:
+// the incline angle does not change the end pose).
+pg::FloorPose PivotAbout(const pg::BoxGeometry& box, const pg::FloorPose& p, pg::Vertex v,
+                         double beta) {
+  const Eigen::Vector3d vb = box.BottomVertex(v);
+  const Eigen::Vector2d c(p.x, p.y);
+  const Eigen::Vector2d nu = c + Rot(p.yaw, Eigen::Vector2d(vb.x(), vb.y()));
+  const Eigen::Vector2d c1 = nu + Rot(beta, c - nu);
+  return pg::FloorPose{c1.x(), c1.y(), p.yaw + beta};
+}
+
+}  // namespace
+
+std::vector<Primitive> PrimitivesOf(const std::vector<pg::PivotStep>& items) {
+  std::vector<Primitive> out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (items[i].type != pg::StepType::kRotate) continue;
+    Primitive p;
+    p.vertex = items[i].vertex;
+    p.beta_rad = items[i].axis.z() >= 0.0 ? items[i].angle_rad : -items[i].angle_rad;
+    p.first_item = i > 0 && items[i - 1].type == pg::StepType::kIncline ? static_cast<int>(i) - 1
+                                                                         : static_cast<int>(i);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::size_t FirstCycleLength(const std::vector<pg::PivotStep>& items, int max_primitives) {
+  int rotates = 0;
+  double inclined = 0.0;  // running sum of incline angles: 0 whenever the box is flat
+  std::size_t i = 0;
+  for (; i < items.size(); ++i) {
+    if (items[i].type == pg::StepType::kIncline) inclined += items[i].angle_rad;
+    if (items[i].type != pg::StepType::kRotate || ++rotates < max_primitives) continue;
+    // Through the inclines that bring the box flat again; the next primitive's first incline
+    // is not part of this cycle.
+    ++i;
+    while (i < items.size() && items[i].type == pg::StepType::kIncline && std::abs(inclined) > 1e-9) {
+      inclined += items[i].angle_rad;
+      ++i;
+    }
+    break;
+  }
+  while (i < items.size() && items[i].type == pg::StepType::kStep) ++i;
+  return i;
+}
+
+Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& robot,
+                const pg::PlannerOptions& o, int max_primitives) {
+  if (!plan.ok) throw std::invalid_argument("MakeCycle: the plan is not ok: " + plan.reason);
+  if (max_primitives < 1) throw std::invalid_argument("MakeCycle: max_primitives must be >= 1");
+  const std::size_t n = FirstCycleLength(plan.steps, max_primitives);
+  Cycle cycle;
+  const Eigen::Vector2d body(o.robot_offset_x_m, o.robot_offset_y_m);
+  Eigen::Vector2d r(robot.x, robot.y);
+  double r_yaw = robot.yaw;
+  pg::FloorPose p = plan.initial;
+  auto emit_steps = [&](const pg::FloorPose& b) {
+    // The planner's stance rule: heading turns to the box only when it is more than half the
+    // yaw trigger off, so the sway of a straight waddle gives straight steps.
+    const double dyaw_box = pg::WrapAngle(b.yaw - r_yaw);
+    const double yaw1 = std::abs(dyaw_box) > 0.5 * o.step_trigger_yaw_rad ? r_yaw + dyaw_box : r_yaw;
+    const Eigen::Vector2d r1 = Eigen::Vector2d(b.x, b.y) + Rot(yaw1, body);
+    const double turned = std::abs(dyaw_box);
+    if ((r1 - r).norm() <= o.step_trigger_distance_m && turned <= o.step_trigger_yaw_rad) return;
+    const double dyaw = yaw1 - r_yaw;
+    const Eigen::Vector2d d_local = Rot(-r_yaw, r1 - r);
+    const int k = std::max({1, static_cast<int>(std::ceil(std::abs(d_local.x()) / o.max_step_length_m)),
+                            static_cast<int>(std::ceil(std::abs(d_local.y()) / o.max_step_length_m)),
+                            static_cast<int>(std::ceil(std::abs(dyaw) / o.max_step_turn_rad))});
+    Eigen::Vector2d prev = r;
+    double prev_yaw = r_yaw;
+    for (int j = 1; j <= k; ++j) {
+      const double f = static_cast<double>(j) / k;
+      const Eigen::Vector2d pos = r + f * (r1 - r);
+      const double yaw = r_yaw + f * dyaw;
+      const Eigen::Vector2d d = Rot(-prev_yaw, pos - prev);
+      cycle.items.push_back(pg::PivotStep::RobotStep(d.x(), o.step_duration_s, d.y(), yaw - prev_yaw));
+      ++cycle.robot_steps;
+      prev = pos;
+      prev_yaw = yaw;
+    }
+    r = r1;
+    r_yaw = yaw1;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const pg::PivotStep& s = plan.steps[i];
+    if (s.type == pg::StepType::kStep) continue;  // re-derived below from the measured stance
+    cycle.items.push_back(s);
+    if (s.type == pg::StepType::kRotate) {
+      const double beta = s.axis.z() >= 0.0 ? s.angle_rad : -s.angle_rad;
+      p = PivotAbout(box, p, s.vertex, beta);
+      ++cycle.primitives;
+    }
+    const bool primitive_ends = s.type == pg::StepType::kIncline && i > 0 &&
+                                plan.steps[i - 1].type == pg::StepType::kRotate;
+    if (primitive_ends) emit_steps(p);
+  }
+  cycle.predicted_final = p;
+  cycle.robot_after = Stance{r.x(), r.y(), r_yaw};
+  return cycle;
+}
+
+}  // namespace pivot::operator_gateway

@@ -1,0 +1,357 @@
+// The closed loop against a scripted controller: plans are "executed" by the rigid-body
+// prediction (plus an optional slip), statuses are fed as the controller would publish them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pivot/operator_gateway/executive.h"
+
+namespace og = pivot::operator_gateway;
+namespace pg = pivot::pivot_geometry;
+using og::GoalStatus;
+using og::Phase;
+
+namespace {
+
+class FakeMesh {
+ public:
+  FakeMesh() : exec_(og::GatewayModel(), Options(), pg::FloorPose{0.38, 0.0, 0.0}) {}
+
+  static og::ExecutiveOptions Options() {
+    og::ExecutiveOptions o;
+    o.validation.planner.robot_offset_x_m = -0.38;
+    return o;
+  }
+
+  og::Executive& exec() { return exec_; }
+  std::vector<og::GoalUpdate>& updates() { return updates_; }
+  std::vector<og::CommandRequest>& commands() { return commands_; }
+  std::vector<og::PlanRequest>& plans() { return plans_; }
+
+  void Take(og::Actions& a) {
+    for (auto& u : a.updates) updates_.push_back(u);
+    for (auto& c : a.commands) commands_.push_back(c);
+    for (auto& p : a.plans) plans_.push_back(p);
+    a = og::Actions();
+  }
+
+  // One controller status at the current sim time (5 ms per call).
+  void Status(Phase phase, const std::string& plan_id, int segment = -1, const std::string& message = "") {
+    t_ += 0.005;
+    wall_ += 0.002;
+    og::ControlSnapshot s;
+    s.stamp = t_;
+    s.phase = phase;
+    s.plan_id = plan_id;
+    s.message = message;
+    s.segment_index = segment;
+    s.base_z = base_z_;
+    s.box_planned = box_;
+    og::Actions a;
+    exec_.OnStatus(s, wall_, &a);
+    exec_.OnRobotStamp(t_, wall_, &a);
+    exec_.OnWallTick(wall_, &a);
+    Take(a);
+  }
+
+  void Goal(const std::string& id, double x, double y, double yaw) {
+    og::GoalRequest g;
+    g.goal_id = id;
+    g.target = pg::FloorPose{x, y, yaw};
+    og::Actions a;
+    exec_.OnGoal(g, wall_, &a);
+    Take(a);
+  }
+  void Cancel(const std::string& id) {
+    og::Actions a;
+    exec_.OnCancel(id, wall_, &a);
+    Take(a);
+  }
+
+  // Answers the latest plan and runs it to DONE; the box ends at the prediction plus `slip`.
+  bool RunLatestPlan(double slip_x = 0.0) {
+    if (plans_.empty()) return false;
+    const og::PlanRequest p = plans_.back();
+    const auto pred = pg::PredictSequence(pg::BoxGeometry(0.2, 0.35, 1.2), p.box_pose, p.items);
+    EXPECT_TRUE(pred.ok) << pred.error;
+    og::PlanAnswer ans;
+    ans.plan_id = p.plan_id;
+    ans.accepted = true;
+    ans.predicted_final = pred.final_pose;
+    ans.predicted_final.x += slip_x;
+    og::Actions a;
+    exec_.OnPlanResult(ans, wall_, &a);
+    Take(a);
+    Status(Phase::kDone, p.plan_id);  // the previous loop, before the start time: not our DONE
+    for (int i = 0; i < 40; ++i) Status(Phase::kApproach, p.plan_id);
+    for (int k = 0; k < static_cast<int>(p.items.size()); ++k) {
+      for (int i = 0; i < 20; ++i) Status(Phase::kManipulate, p.plan_id, k);
+    }
+    box_ = ans.predicted_final;
+    for (int i = 0; i < 5; ++i) Status(Phase::kDone, p.plan_id);
+    return true;
+  }
+
+  std::vector<GoalStatus> StatusesOf(const std::string& id, bool skip_executing = true) const {
+    std::vector<GoalStatus> s;
+    for (const auto& u : updates_) {
+      if (u.goal_id != id) continue;
+      if (skip_executing && u.status == GoalStatus::kExecuting) continue;
+      s.push_back(u.status);
+    }
+    return s;
+  }
+
+  double t_ = 5.0, wall_ = 0.0, base_z_ = 0.62;
+  pg::FloorPose box_{0.38, 0.0, 0.0};
+
+ private:
+  og::Executive exec_;
+  std::vector<og::GoalUpdate> updates_;
+  std::vector<og::CommandRequest> commands_;
+  std::vector<og::PlanRequest> plans_;
+};
+
+}  // namespace
+
+TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("ahead", 0.88, 0.0, 0.0);
+  ASSERT_EQ(m.plans().size(), 1u);
+  EXPECT_TRUE(m.commands().empty());  // an idle controller needs no reset
+  int cycles = 0;
+  while (m.exec().tracker().active() && cycles < 30) {
+    const std::size_t before = m.plans().size();
+    ASSERT_TRUE(m.RunLatestPlan());
+    ++cycles;
+    // Every plan is one cycle: at most two primitives.
+    const auto& p = m.plans()[before - 1];
+    int rotates = 0;
+    for (const auto& s : p.items) rotates += s.type == pg::StepType::kRotate;
+    EXPECT_LE(rotates, 2);
+    EXPECT_GE(rotates, 1);
+  }
+  EXPECT_EQ(m.StatusesOf("ahead"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kSucceeded}));
+  EXPECT_GT(cycles, 1);
+  const auto& last = m.updates().back();
+  EXPECT_EQ(last.status, GoalStatus::kSucceeded);
+  EXPECT_NEAR(last.box.x, 0.88, 0.02);
+  EXPECT_EQ(last.steps_done, last.steps_planned);
+  // EXECUTING updates came, with growing steps_done.
+  std::uint32_t prev = 0;
+  int executing = 0;
+  for (const auto& u : m.updates()) {
+    if (u.status != GoalStatus::kExecuting) continue;
+    ++executing;
+    EXPECT_GE(u.steps_done, prev);
+    prev = u.steps_done;
+  }
+  EXPECT_GT(executing, 10);
+}
+
+TEST(Executive, SlipIsCorrectedByReplanning) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("slippy", 0.88, 0.0, 0.0);
+  int cycles = 0;
+  while (m.exec().tracker().active() && cycles < 40) {
+    ASSERT_TRUE(m.RunLatestPlan(-0.01));  // every cycle ends 1 cm short of its prediction
+    ++cycles;
+  }
+  ASSERT_EQ(m.updates().back().status, GoalStatus::kSucceeded) << m.updates().back().reason;
+  EXPECT_NEAR(m.exec().box_pose().x, 0.88, 0.02);
+}
+
+TEST(Executive, AlreadyThereSucceedsAtOnce) {
+  FakeMesh m;
+  m.Goal("here", 0.385, 0.0, 0.0);
+  EXPECT_EQ(m.StatusesOf("here"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kSucceeded}));
+  EXPECT_TRUE(m.plans().empty());
+}
+
+TEST(Executive, BadGoalChangesNothing) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("far", 50.0, 0.0, 0.0);
+  EXPECT_EQ(m.StatusesOf("far"), (std::vector<GoalStatus>{GoalStatus::kRejected}));
+  EXPECT_TRUE(m.plans().empty());
+  EXPECT_TRUE(m.commands().empty());
+  EXPECT_FALSE(m.exec().tracker().active());
+}
+
+TEST(Executive, CancelHoldsThenTheNextGoalResetsFirst) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("a", 0.88, 0.0, 0.0);
+  const std::string plan_a = m.plans().back().plan_id;
+  og::PlanAnswer ans;
+  ans.plan_id = plan_a;
+  ans.accepted = true;
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  for (int i = 0; i < 50; ++i) m.Status(Phase::kManipulate, plan_a, 1);
+  m.Cancel("a");
+  ASSERT_EQ(m.commands().size(), 1u);
+  EXPECT_EQ(m.commands()[0].kind, og::CommandKind::kHold);
+  EXPECT_EQ(m.StatusesOf("a"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kCanceled}));
+  m.Cancel("a");          // finished: ignored
+  m.Cancel("unknown");    // unknown: ignored
+  EXPECT_EQ(m.commands().size(), 1u);
+  // Held: no status. The next goal resets, waits for idle, then plans.
+  const std::size_t plans = m.plans().size();
+  m.Goal("b", 0.68, 0.0, 0.0);
+  ASSERT_EQ(m.commands().size(), 2u);
+  EXPECT_EQ(m.commands()[1].kind, og::CommandKind::kReset);
+  EXPECT_EQ(m.plans().size(), plans);
+  for (int i = 0; i < 100; ++i) m.Status(Phase::kIdle, plan_a);
+  EXPECT_EQ(m.plans().size(), plans + 1);
+}
+
+TEST(Executive, PreemptionCancelsHoldsAndRunsTheNewGoal) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("first", 0.88, 0.0, 0.0);
+  const std::string plan1 = m.plans().back().plan_id;
+  og::PlanAnswer ans;
+  ans.plan_id = plan1;
+  ans.accepted = true;
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 0);
+  m.Goal("second", 0.68, 0.0, 0.0);
+  EXPECT_EQ(m.StatusesOf("first"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kCanceled}));
+  EXPECT_EQ(m.StatusesOf("second"), (std::vector<GoalStatus>{GoalStatus::kAccepted}));
+  ASSERT_EQ(m.commands().size(), 2u);
+  EXPECT_EQ(m.commands()[0].kind, og::CommandKind::kHold);
+  EXPECT_EQ(m.commands()[1].kind, og::CommandKind::kReset);
+  // CANCELED of the first is published before ACCEPTED of the second.
+  int canceled_at = -1, accepted_at = -1;
+  for (int i = 0; i < static_cast<int>(m.updates().size()); ++i) {
+    const auto& u = m.updates()[static_cast<std::size_t>(i)];
+    if (u.goal_id == "first" && u.status == GoalStatus::kCanceled) canceled_at = i;
+    if (u.goal_id == "second" && u.status == GoalStatus::kAccepted) accepted_at = i;
+  }
+  EXPECT_LT(canceled_at, accepted_at);
+  for (int i = 0; i < 100; ++i) m.Status(Phase::kIdle, plan1);
+  int cycles = 0;
+  while (m.exec().tracker().active() && cycles < 30) {
+    ASSERT_TRUE(m.RunLatestPlan());
+    ++cycles;
+  }
+  EXPECT_EQ(m.StatusesOf("second"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kSucceeded}));
+}
+
+TEST(Executive, ControllerFaultAborts) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("f", 0.88, 0.0, 0.0);
+  const std::string plan = m.plans().back().plan_id;
+  og::PlanAnswer ans;
+  ans.plan_id = plan;
+  ans.accepted = true;
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  for (int i = 0; i < 100; ++i) m.Status(Phase::kGrasp, plan);
+  m.Status(Phase::kFault, plan, -1, "grasp did not settle");
+  ASSERT_EQ(m.StatusesOf("f"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kAborted}));
+  EXPECT_NE(m.updates().back().reason.find("controller fault: grasp did not settle"), std::string::npos);
+}
+
+TEST(Executive, RefusedPlanAborts) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("r", 0.88, 0.0, 0.0);
+  og::PlanAnswer ans;
+  ans.plan_id = m.plans().back().plan_id;
+  ans.accepted = false;
+  ans.reason = "beyond the arms' reach";
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("refused the plan: beyond the arms' reach"), std::string::npos);
+}
+
+TEST(Executive, FallAborts) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("fall", 0.88, 0.0, 0.0);
+  m.base_z_ = 0.2;
+  m.Status(Phase::kApproach, m.plans().back().plan_id);
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("fell"), std::string::npos);
+}
+
+TEST(Executive, SilentControllerAbortsInSimTime) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("quiet", 0.88, 0.0, 0.0);
+  og::PlanAnswer ans;
+  ans.plan_id = m.plans().back().plan_id;
+  ans.accepted = true;
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  m.Status(Phase::kApproach, ans.plan_id);
+  // The robot's state goes on; the controller's status does not.
+  for (int i = 1; i <= 210 && m.exec().tracker().active(); ++i) {
+    og::Actions a;
+    m.exec().OnRobotStamp(m.t_ + 0.005 * i, m.wall_, &a);
+    m.Take(a);
+  }
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("silent"), std::string::npos) << m.updates().back().reason;
+  EXPECT_EQ(m.commands().back().kind, og::CommandKind::kHold);
+}
+
+TEST(Executive, TimeLimitAborts) {
+  auto o = FakeMesh::Options();
+  o.goal_time_limit_s = 1.0;
+  og::Executive e(og::GatewayModel(), o, pg::FloorPose{0.38, 0.0, 0.0});
+  og::Actions a;
+  og::ControlSnapshot s;
+  s.stamp = 1.0;
+  s.base_z = 0.62;
+  e.OnStatus(s, 0.0, &a);
+  og::GoalRequest g;
+  g.goal_id = "slow";
+  g.target = pg::FloorPose{0.88, 0.0, 0.0};
+  e.OnGoal(g, 0.0, &a);
+  s.stamp = 2.5;
+  e.OnStatus(s, 0.01, &a);
+  ASSERT_FALSE(a.updates.empty());
+  EXPECT_EQ(a.updates.back().status, GoalStatus::kAborted);
+  EXPECT_NE(a.updates.back().reason.find("time limit"), std::string::npos);
+}
+
+TEST(Executive, ExecutingAtLeastTwiceASecondOfWallTime) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("w", 0.88, 0.0, 0.0);
+  og::PlanAnswer ans;
+  ans.plan_id = m.plans().back().plan_id;
+  ans.accepted = true;
+  og::Actions a;
+  m.exec().OnPlanResult(ans, m.wall_, &a);
+  m.Take(a);
+  const std::size_t before = m.updates().size();
+  // Sim time stands still (a paused lockstep mesh) while wall time passes 1 s in 50 ms ticks.
+  for (int i = 1; i <= 20; ++i) {
+    m.exec().OnWallTick(m.wall_ + 0.05 * i, &a);
+    m.Take(a);
+  }
+  int executing = 0;
+  for (std::size_t i = before; i < m.updates().size(); ++i)
+    executing += m.updates()[i].status == GoalStatus::kExecuting;
+  EXPECT_GE(executing, 2);
+}
+
+TEST(Executive, RejectsBadOptions) {
+  auto o = FakeMesh::Options();
+  o.executing_period_s = 1.0;
+  EXPECT_THROW(og::Executive(og::GatewayModel(), o, pg::FloorPose{}), std::invalid_argument);
+}

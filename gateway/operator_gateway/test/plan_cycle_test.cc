@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pivot/operator_gateway/plan_cycle.h"
+
+namespace og = pivot::operator_gateway;
+namespace pg = pivot::pivot_geometry;
+
+namespace {
+const pg::BoxGeometry kBox(0.2, 0.35, 1.2);
+
+std::vector<pg::PivotStep> Items(const std::string& pattern) {
+  std::vector<pg::PivotStep> v;
+  bool up = true;
+  for (char c : pattern) {
+    // Inclines alternate up and back, as the planner emits them.
+    if (c == 'I') {
+      v.push_back(pg::PivotStep::Incline(pg::Vertex::kNearRight, pg::PaperInclineAxis(pg::Vertex::kNearRight),
+                                         up ? 0.087 : -0.087, 1.0));
+      up = !up;
+    }
+    if (c == 'R') v.push_back(pg::PivotStep::Rotate(pg::Vertex::kNearRight, -0.2, 3.0));
+    if (c == 'S') v.push_back(pg::PivotStep::RobotStep(0.05, 2.0));
+  }
+  return v;
+}
+
+pg::PlannerOptions Options() {
+  pg::PlannerOptions o;
+  o.robot_offset_x_m = -0.38;
+  return o;
+}
+}  // namespace
+
+TEST(PlanCycle, FirstCycleLength) {
+  EXPECT_EQ(og::FirstCycleLength(Items("")), 0u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRI")), 3u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRIS")), 4u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRIIRIIRI")), 6u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRIIRISSIRI")), 8u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRISIRISIRI")), 8u);  // a step between is included
+  EXPECT_EQ(og::FirstCycleLength(Items("IRIIRIIRI"), 1), 3u);
+  EXPECT_EQ(og::FirstCycleLength(Items("IRIIRIIRI"), 3), 9u);
+}
+
+TEST(PlanCycle, PrimitivesOf) {
+  const auto p = og::PrimitivesOf(Items("IRISIRI"));
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].first_item, 0);
+  EXPECT_EQ(p[1].first_item, 4);
+  EXPECT_DOUBLE_EQ(p[0].beta_rad, -0.2);
+}
+
+TEST(PlanCycle, FirstCycleOfAHalfMetreGoal) {
+  const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.88, 0.0, 0.0};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const og::Cycle c = og::MakeCycle(kBox, plan, og::Stance{0.0, 0.0, 0.0}, Options());
+  EXPECT_EQ(c.primitives, 2);
+  // The cycle is a valid sequence and its prediction is the rigid-body one.
+  const auto pred = pg::PredictSequence(kBox, start, c.items);
+  ASSERT_TRUE(pred.ok) << pred.error;
+  EXPECT_NEAR(pred.final_pose.x, c.predicted_final.x, 1e-9);
+  EXPECT_NEAR(pred.final_pose.y, c.predicted_final.y, 1e-9);
+  EXPECT_NEAR(pred.final_pose.yaw, c.predicted_final.yaw, 1e-9);
+  EXPECT_GT(c.predicted_final.x, start.x + 0.02);  // the waddle moves the box forward
+  EXPECT_EQ(pred.robot_steps, c.robot_steps);
+  // The plan's first two primitives, unchanged.
+  const auto prims = og::PrimitivesOf(plan.steps);
+  const auto cyc = og::PrimitivesOf(c.items);
+  ASSERT_EQ(cyc.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(cyc[i].vertex, prims[i].vertex);
+    EXPECT_DOUBLE_EQ(cyc[i].beta_rad, prims[i].beta_rad);
+  }
+}
+
+TEST(PlanCycle, StepsStartFromTheMeasuredStance) {
+  // A box 0.25 m ahead of its nominal stand-off: the robot lags behind and must step up to it.
+  const pg::FloorPose start{0.63, 0.0, 0.0}, target{1.13, 0.0, 0.0};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const og::Cycle c = og::MakeCycle(kBox, plan, og::Stance{0.0, 0.0, 0.0}, Options());
+  ASSERT_GT(c.robot_steps, 0);
+  double forward = 0.0;
+  for (const auto& s : c.items) {
+    if (s.type == pg::StepType::kStep) {
+      EXPECT_LE(std::abs(s.distance_m), Options().max_step_length_m + 1e-12);
+      forward += s.distance_m;
+    }
+  }
+  // The robot ends within the step trigger distance D of its stand-off behind the box's
+  // predicted centre (it stepped up to it after the first primitive).
+  EXPECT_LE(std::abs(c.robot_after.x - (c.predicted_final.x - 0.38)), Options().step_trigger_distance_m);
+  EXPECT_GT(c.robot_after.x, 0.2);
+  EXPECT_NEAR(forward, c.robot_after.x, 1e-9);
+}
+
+TEST(PlanCycle, ATurnedBoxTurnsTheRobot) {
+  const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.40, 0.0, 0.6};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const og::Cycle c = og::MakeCycle(kBox, plan, og::Stance{0.0, 0.0, 0.0}, Options(), 4);
+  double turn = 0.0;
+  for (const auto& s : c.items) {
+    if (s.type == pg::StepType::kStep) turn += s.turn_rad;
+  }
+  EXPECT_NEAR(turn, c.robot_after.yaw, 1e-9);
+  if (std::abs(c.predicted_final.yaw) > Options().step_trigger_yaw_rad) {
+    EXPECT_NEAR(c.robot_after.yaw, c.predicted_final.yaw, 1e-9);
+  }
+}
+
+TEST(PlanCycle, RefusesAPlanThatIsNotOk) {
+  pg::Plan bad;
+  EXPECT_THROW(og::MakeCycle(kBox, bad, og::Stance{}, Options()), std::invalid_argument);
+}
