@@ -1,0 +1,113 @@
+// Issue 7's last must-show: a client that knows only idl/operator_api.idl and the topic names,
+// written with Eclipse Cyclone DDS (cyclone_move_client), drives the Fast DDS mesh —
+// hrp2_gateway (Bullet, lockstep) + pivot_control + pivot_estimator + operator_gateway,
+// started through the launcher library — over the public operator API (DESIGN §3).
+// Domains 77-78 (tests/README.md: 70-79 deployment).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "mesh_fixture.h"
+#include "pivot/testing/subprocess.h"
+
+namespace {
+
+using pivot::cyclone_test::Count;
+using pivot::cyclone_test::MeshOptions;
+using pivot::cyclone_test::MeshRun;
+using pivot::cyclone_test::MeshSpec;
+using pivot::testing::RunCommand;
+
+// The status words of the client's "goal ID: STATUS ..." lines, in order.
+std::vector<std::string> States(const std::string& output, const std::string& goal_id) {
+  std::vector<std::string> states;
+  std::istringstream in(output);
+  const std::string prefix = "goal " + goal_id + ": ";
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::istringstream words(line.substr(prefix.size()));
+    std::string s;
+    words >> s;
+    states.push_back(s);
+  }
+  return states;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : " ") + s;
+  return out;
+}
+
+class CycloneOperatorTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<MeshRun> StartMesh(int domain, const std::string& what) {
+    MeshOptions mo;
+    mo.domain = domain;
+    mo.estimator = true;
+    mo.operator_gateway = true;
+    const std::string dir = pivot::testing::MakeTempDir("cyclone-operator-" + what);
+    return std::make_unique<MeshRun>(MeshSpec(mo), dir + "/processes.log");
+  }
+};
+
+// (a) a bad goal is REJECTED with a reason, received by Cyclone; (b) the next, good, short goal
+// is ACCEPTED, EXECUTING, and ends in one terminal state: SUCCEEDED.
+TEST_F(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalSucceeds) {
+  const int domain = 77;
+  auto mesh = StartMesh(domain, "goals");
+  const std::string d = std::to_string(domain);
+
+  const auto bad = RunCommand({"cyclone_move_client", "--domain", d, "--timeout", "60",
+                               "cyclone-bad-tolerance", "0.48", "0", "0", "-0.01"},
+                              {}, std::chrono::seconds(120));
+  EXPECT_EQ(bad.exit_code, 3) << bad.output << "\n--- processes ---\n" << mesh->Log();
+  EXPECT_EQ(Join(States(bad.output, "cyclone-bad-tolerance")), "REJECTED") << bad.output;
+  const auto reason_at = bad.output.find("result: REJECTED: ");
+  ASSERT_NE(reason_at, std::string::npos) << bad.output;
+  std::string reason = bad.output.substr(reason_at + 18);
+  reason = reason.substr(0, reason.find('\n'));
+  std::string lower = reason;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  EXPECT_NE(lower.find("tolerance"), std::string::npos) << reason;
+  EXPECT_GT(reason.size(), 10u) << reason;
+  std::printf("REJECTED reason as Cyclone received it: %s\n", reason.c_str());
+
+  // 0.1 m ahead of the paper box (x = 0.38 m): the shortest goal that needs a pivot cycle.
+  const auto good = RunCommand({"cyclone_move_client", "--domain", d, "--timeout", "400",
+                                "cyclone-good-1", "0.48", "0", "0"},
+                               {}, std::chrono::seconds(420));
+  const auto states = States(good.output, "cyclone-good-1");
+  std::printf("%s", good.output.c_str());
+  ASSERT_GE(states.size(), 3u) << good.output << "\n--- processes ---\n" << mesh->Log();
+  EXPECT_EQ(states.front(), "ACCEPTED") << Join(states);
+  EXPECT_EQ(states[1], "EXECUTING") << Join(states);
+  for (std::size_t i = 1; i + 1 < states.size(); ++i) EXPECT_EQ(states[i], "EXECUTING") << Join(states);
+  const std::string last = states.back();
+  EXPECT_TRUE(last == "SUCCEEDED" || last == "ABORTED" || last == "CANCELED") << Join(states);
+  EXPECT_NE(good.exit_code, 7) << "protocol violation\n" << good.output;
+  // The must-show.
+  EXPECT_EQ(last, "SUCCEEDED") << good.output << "\n--- processes ---\n" << mesh->Log();
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+  EXPECT_TRUE(mesh->running()) << mesh->Log();
+}
+
+// --cancel-after: CancelGoal from Cyclone -> CANCELED, the mesh still up.
+TEST_F(CycloneOperatorTest, CancelFromCycloneEndsTheGoalCanceled) {
+  const int domain = 78;
+  auto mesh = StartMesh(domain, "cancel");
+  const auto r = RunCommand({"cyclone_move_client", "--domain", std::to_string(domain),
+                             "--cancel-after", "1", "--timeout", "120", "cyclone-cancel-1", "0.68",
+                             "0", "0"},
+                            {}, std::chrono::seconds(180));
+  const auto states = States(r.output, "cyclone-cancel-1");
+  ASSERT_GE(states.size(), 2u) << r.output << "\n--- processes ---\n" << mesh->Log();
+  EXPECT_EQ(states.front(), "ACCEPTED") << Join(states);
+  EXPECT_EQ(states.back(), "CANCELED") << r.output;
+  EXPECT_EQ(r.exit_code, 5) << r.output;
+  EXPECT_EQ(Count(r.output, "cancel sent"), 1) << r.output;
+  EXPECT_TRUE(mesh->running()) << mesh->Log();
+}
+
+}  // namespace
