@@ -34,5 +34,6 @@ void AddReplayCommand(CLI::App& app, CliContext& context);
 void AddBagCommand(CLI::App& app, CliContext& context);
 void AddPlotCommands(CLI::App& app, CliContext& context);
 void AddScenarioCommand(CLI::App& app, CliContext& context);
+void AddMoveCommand(CLI::App& app, CliContext& context);
 
 }  // namespace pivot::cli

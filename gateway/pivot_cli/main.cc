@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   pivot::cli::AddBagCommand(app, context);
   pivot::cli::AddPlotCommands(app, context);
   pivot::cli::AddScenarioCommand(app, context);
+  pivot::cli::AddMoveCommand(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
