@@ -243,8 +243,11 @@ TEST_F(ConsoleProcess, FoxgloveClientListsDecodesAndPublishesAGoal) {
   EXPECT_DOUBLE_EQ(g.target().y(), 0.0);
   EXPECT_DOUBLE_EQ(g.target().yaw(), 0.0);
   if (kHaveGateway) {
+    // The operator gateway took the Foxglove goal like any DDS goal.
     ASSERT_TRUE(s["goalState"].is_object()) << r.output;
     EXPECT_EQ(s["goalState"]["goal_id"], "fox-1");
+    EXPECT_TRUE(s["goalState"]["status"] == "GOAL_ACCEPTED" || s["goalState"]["status"] == "GOAL_EXECUTING")
+        << s["goalState"];
   }
   EXPECT_TRUE(mesh.ConsoleRunning()) << mesh.Logs();
 }
@@ -315,6 +318,7 @@ TEST_F(ConsoleProcess, PageInChromiumShowsTheBoxSendsAGoalAndCancels) {
   EXPECT_DOUBLE_EQ(g.target().y(), 0.0);
   EXPECT_TRUE(WaitUntil([&] { return op.Cancelled(id); }, 10s)) << r.output;
   if (kHaveGateway) {
+    EXPECT_TRUE(s["goalStatus"] == "ACCEPTED" || s["goalStatus"] == "EXECUTING") << r.output;
     EXPECT_EQ(s["finalStatus"], "CANCELED") << r.output;
   }
   struct stat st {};

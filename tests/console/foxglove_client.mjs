@@ -70,17 +70,29 @@ function subscribe(topic) {
 
 function pick(sample, keys) { const o = {}; for (const k of keys) o[k] = sample[k]; return o; }
 
+// omgidl-serialization gives enums as their numeric value; names come from the schema text.
+function enumNames(schema, name) {
+  const m = new RegExp(`enum\\s+${name}\\s*\\{([^}]*)\\}`).exec(schema);
+  return m ? m[1].split(",").map((s) => s.trim()).filter((s) => s) : [];
+}
+let goalStatusNames = [];
+const statusName = (v) => (typeof v === "number" ? goalStatusNames[v] ?? String(v) : v);
+
 async function publishMode() {
   const [goalId, x, y, yaw, ...expect] = rest;
   await wait(() => summary.serverInfo && ["pivot/robot/state", "pivot/api/goal_state", "pivot/api/goal"].every((t) => channels.has(t)),
     "channels");
   subscribe("pivot/robot/state");
   subscribe("pivot/api/goal_state");
-  await wait(() => (decoded["pivot/robot/state"]?.length ?? 0) >= 5 && (decoded["pivot/api/goal_state"]?.length ?? 0) >= 1,
+  goalStatusNames = enumNames(channels.get("pivot/api/goal_state").schema, "GoalStatus");
+  if (goalStatusNames.length !== 6) fail(`GoalStatus enum not found in the schema: ${goalStatusNames}`);
+  // Without EXPECT_STATUS a goal state must be there already (latched) to be decoded first;
+  // with it, the goal states are the answers to the goal published below.
+  await wait(() => (decoded["pivot/robot/state"]?.length ?? 0) >= 5 &&
+                   (expect.length > 0 || (decoded["pivot/api/goal_state"]?.length ?? 0) >= 1),
     "samples");
   const states = decoded["pivot/robot/state"];
   summary.robotState = states.slice(0, 5).map((s) => ({ step: s.value.step, stamp: s.value.stamp, q0: s.value.q[0], qLen: s.value.q.length, holding: s.value.holding }));
-  summary.firstGoalState = pick(decoded["pivot/api/goal_state"][0].value, ["goal_id", "status", "reason", "box", "steps_done", "steps_planned"]);
   // Publish a goal the way Foxglove's Publish panel does: advertise, then CDR message data.
   const goalChannel = channels.get("pivot/api/goal");
   const writer = new MessageWriter(goalChannel.schemaName, parseIDL(goalChannel.schema));
@@ -89,10 +101,15 @@ async function publishMode() {
   client.sendMessage(clientChannel, writer.writeMessage(goal));
   summary.published = goal;
   if (expect.length > 0) {
-    await wait(() => (decoded["pivot/api/goal_state"] ?? []).some((s) => s.value.goal_id === goalId && expect.includes(s.value.status)),
+    await wait(() => (decoded["pivot/api/goal_state"] ?? []).some((s) => s.value.goal_id === goalId && expect.includes(statusName(s.value.status))),
       "goal state");
-    const got = decoded["pivot/api/goal_state"].find((s) => s.value.goal_id === goalId && expect.includes(s.value.status));
+    summary.firstGoalState = pick(decoded["pivot/api/goal_state"][0].value, ["goal_id", "status", "reason", "box", "steps_done", "steps_planned"]);
+    const got = decoded["pivot/api/goal_state"].find((s) => s.value.goal_id === goalId && expect.includes(statusName(s.value.status)));
     summary.goalState = pick(got.value, ["goal_id", "status", "reason", "box", "steps_done", "steps_planned"]);
+    summary.goalState.status = statusName(summary.goalState.status);
+  }
+  if (!summary.firstGoalState) {
+    summary.firstGoalState = pick(decoded["pivot/api/goal_state"][0].value, ["goal_id", "status", "reason", "box", "steps_done", "steps_planned"]);
   }
   // Give the server a moment to take the goal frame off the socket before closing: wait for
   // two more robot states, which the server sends after reading our message.

@@ -27,6 +27,7 @@
 #include "pivot/console/bounded_queue.h"
 #include "pivot/console/command_codec.h"
 #include "pivot/console/protocol.h"
+#include "pivot/console/robot_view.h"
 #include "pivot/idl_codec/idl_codec.h"
 #include "pivot/mesh/errors.h"
 #include "pivot/mesh/profiles.h"
@@ -142,7 +143,8 @@ struct Ingress {
 
 struct Channel {
   ChannelInfo info;  // as advertised with encoding "cdr"
-  const codec::Type* type = nullptr;
+  const codec::Type* type = nullptr;  // null for a synthesized channel
+  bool synthetic = false;             // made here (robot view), JSON only, for json-mode clients
   bool expendable = true;
   bool has_last = false;  // last sample, handed to new subscribers (latched topics, slow rates)
   Pending last;
@@ -180,6 +182,13 @@ struct ConsoleServer::Impl : std::enable_shared_from_this<ConsoleServer::Impl> {
 
   std::map<uint64_t, std::weak_ptr<WsSession>> sessions;
   uint64_t next_session = 1;
+
+  // The page's robot view (robot_view.h), made from the latest state and controller status.
+  std::unique_ptr<pivot::robot_model::Model> model;
+  std::unique_ptr<RobotView> robot_view;
+  uint32_t view_channel = 0, state_channel = 0, status_channel = 0;
+  std::chrono::steady_clock::time_point last_view{};
+  void EmitRobotView(const std::vector<std::shared_ptr<WsSession>>& live);
 
   pivot::mesh::Writer<pivot::api::MoveBoxGoalPubSubType>* goal_writer = nullptr;
   pivot::mesh::Writer<pivot::api::CancelGoalPubSubType>* cancel_writer = nullptr;
@@ -321,7 +330,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     const ClientRequest request = ParseClientText(text);
     if (const auto* s = std::get_if<SubscribeRequest>(&request)) {
       for (const auto& [sub, ch] : s->subscriptions) {
-        if (ch == 0 || ch > impl_.channels.size()) {
+        if (ch == 0 || ch > impl_.channels.size() || (impl_.channels[ch - 1]->synthetic && !json_mode_)) {
           SendStatus(StatusLevel::kError, "subscribe: unknown channel id " + std::to_string(ch));
           continue;
         }
@@ -331,7 +340,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         }
         subscriptions_[sub] = ch;
         const Channel& channel = *impl_.channels[ch - 1];
-        if (channel.has_last) {
+        if (channel.has_last && channel.type != nullptr) {
           // The latest sample at once, so latched state (goal state, plan) shows without waiting.
           std::string json_text;
           if (json_mode_) {
@@ -542,7 +551,10 @@ ChannelInfo ConsoleServer::Impl::ForMode(const ChannelInfo& info, bool json_mode
 
 std::vector<ChannelInfo> ConsoleServer::Impl::ChannelInfos(bool json_mode) const {
   std::vector<ChannelInfo> out;
-  for (const auto& c : channels) out.push_back(ForMode(c->info, json_mode));
+  for (const auto& c : channels) {
+    if (c->synthetic && !json_mode) continue;
+    out.push_back(ForMode(c->info, json_mode));
+  }
   return out;
 }
 
@@ -636,6 +648,8 @@ void ConsoleServer::Impl::Poll() {
       continue;
     }
     spdlog::info("console: channel {} = {} [{}]", id, t.name, t.type_name);
+    if (t.name == "pivot/robot/state" && t.type_name == "pivot::robot::RobotState") state_channel = id;
+    if (t.name == "pivot/control/status" && t.type_name == "pivot::control::ControlStatus") status_channel = id;
     const ChannelInfo info = channel->info;
     channels.push_back(std::move(channel));
     {
@@ -676,6 +690,44 @@ void ConsoleServer::Impl::Drain() {
     channel.last = std::move(sample);
     channel.has_last = true;
   }
+  if (!batch.empty()) EmitRobotView(live);
+}
+
+void ConsoleServer::Impl::EmitRobotView(const std::vector<std::shared_ptr<WsSession>>& live) {
+  if (!robot_view || state_channel == 0 || status_channel == 0) return;
+  const Channel& state = *channels[state_channel - 1];
+  const Channel& status = *channels[status_channel - 1];
+  if (!state.has_last || !status.has_last) return;
+  // At most 20 Hz: a view for eyes, not for control.
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_view < std::chrono::milliseconds(50)) return;
+  bool wanted = false;
+  for (const auto& s : live) wanted = wanted || (s->json_mode() && s->Subscribes(view_channel));
+  if (!wanted) return;
+  last_view = now;
+  std::string text;
+  try {
+    const nlohmann::json q = codec::Decode(*state.type, state.last.bytes)["q"];
+    const nlohmann::json st = codec::Decode(*status.type, status.last.bytes);
+    std::array<double, 30> joints{};
+    std::array<double, 3> base{};
+    std::array<double, 4> orientation{};
+    for (size_t i = 0; i < joints.size(); ++i) joints[i] = q.at(i).get<double>();
+    for (size_t i = 0; i < base.size(); ++i) base[i] = st.at("base_position").at(i).get<double>();
+    for (size_t i = 0; i < orientation.size(); ++i) orientation[i] = st.at("base_orientation").at(i).get<double>();
+    if (orientation[0] == 0 && orientation[1] == 0 && orientation[2] == 0 && orientation[3] == 0) return;
+    text = robot_view->Json(joints, base, orientation, st.at("stamp").get<double>());
+  } catch (const std::exception& e) {
+    spdlog::debug("console: no robot view: {}", e.what());  // e.g. NaN in a status: skip this one
+    return;
+  }
+  const Channel& view = *channels[view_channel - 1];
+  Pending p;
+  p.channel = view_channel;
+  p.timestamp_ns = state.last.timestamp_ns;
+  for (const auto& s : live) {
+    if (s->json_mode()) s->Deliver(view, p, &text);
+  }
 }
 
 bool ConsoleServer::Impl::Publish(const Command& command, std::string* error) {
@@ -705,6 +757,20 @@ ConsoleServer::ConsoleServer(pivot::mesh::Node& subscribe_node, pivot::mesh::Top
   impl_->ingress->counters = &impl_->counters;
   // Called only while the ingress is open, which Stop() ends before the Impl can go.
   impl_->ingress->wake = [p = impl_.get()] { net::post(p->ioc, [p] { p->Drain(); }); };
+  // The page's robot view needs the robot model; without it the page still works, less drawn.
+  try {
+    impl_->model = std::make_unique<pivot::robot_model::Model>(
+        pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath()));
+    impl_->robot_view = std::make_unique<RobotView>(*impl_->model);
+    auto view = std::make_unique<Channel>();
+    view->info = ChannelInfo{1, kRobotViewTopic, "json", "pivot.console.RobotView", RobotViewJsonSchema(), "jsonschema"};
+    view->synthetic = true;
+    view->expendable = true;
+    impl_->channels.push_back(std::move(view));
+    impl_->view_channel = 1;
+  } catch (const std::exception& e) {
+    spdlog::warn("console: no robot view on the page: {}", e.what());
+  }
   using namespace pivot::mesh;
   impl_->goal_writer = &publish_node.CreateWriter<pivot::api::MoveBoxGoalPubSubType>(kGoalTopic, profile::kEvent);
   impl_->cancel_writer = &publish_node.CreateWriter<pivot::api::CancelGoalPubSubType>(kCancelTopic, profile::kEvent);

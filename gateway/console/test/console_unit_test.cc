@@ -9,6 +9,7 @@
 #include "pivot/console/bounded_queue.h"
 #include "pivot/console/command_codec.h"
 #include "pivot/console/protocol.h"
+#include "pivot/console/robot_view.h"
 #include "pivot/idl_codec/idl_codec.h"
 
 namespace pivot::console {
@@ -175,6 +176,34 @@ TEST(CommandCodec, MalformedPayloadsAreRefusedWithAReason) {
   EXPECT_NE(err(kCancelTopic, "cdr", std::string("\x00\x01\x00\x00\xff\xff", 6)).find("CancelGoal"),
             std::string::npos);
   EXPECT_NE(err(kCancelTopic, "json", R"({"goal_id":5})").find("goal_id"), std::string::npos);
+}
+
+// Standing half-sitting (soles at z = 0 around the origin): the view puts the soles there.
+TEST(RobotView, SolesOnTheFloorAndEveryLinkFromForwardKinematics) {
+  namespace rm = pivot::robot_model;
+  const rm::Model model = rm::LoadModel(rm::DefaultUrdfPath());
+  const rm::ConfigVector q = rm::StandingConfiguration(model, rm::Model::HalfSitting());
+  std::array<double, 30> joints{};
+  for (int i = 0; i < 30; ++i) joints[static_cast<size_t>(i)] = q[7 + i];
+  RobotView view(model);
+  const json v = json::parse(view.Json(joints, {q[0], q[1], q[2]}, {q[3], q[4], q[5], q[6]}, 1.5));
+  EXPECT_DOUBLE_EQ(v["stamp"].get<double>(), 1.5);
+  EXPECT_EQ(v["links"].size(), static_cast<size_t>(model.num_bodies() - 1));
+  ASSERT_EQ(v["feet"].size(), 2u);
+  double mean_y[2] = {0, 0};
+  for (int f = 0; f < 2; ++f) {
+    ASSERT_EQ(v["feet"][f].size(), 4u);
+    for (const auto& c : v["feet"][f]) {
+      EXPECT_NEAR(c[2].get<double>(), 0.0, 1e-6);
+      mean_y[f] += c[1].get<double>() / 4;
+    }
+  }
+  EXPECT_LT(mean_y[0], 0.0);  // right sole on the right (-y)
+  EXPECT_GT(mean_y[1], 0.0);
+  EXPECT_NEAR(mean_y[0] + mean_y[1], 0.0, 1e-6);
+  EXPECT_GT(v["com"][2].get<double>(), 0.5);
+  EXPECT_FALSE(RobotViewJsonSchema().empty());
+  EXPECT_TRUE(json::parse(RobotViewJsonSchema()).is_object());
 }
 
 }  // namespace

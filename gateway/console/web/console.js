@@ -8,6 +8,7 @@
   const WANTED = [
     "pivot/sim/ground_truth", "pivot/control/status", "pivot/control/plan",
     "pivot/control/plan_result", "pivot/api/goal_state", "pivot/estimator/object",
+    "pivot/console/robot_view",
   ];
   const PUBLISH = {
     goal: "pivot/api/goal", cancel: "pivot/api/cancel", estop: "pivot/safety/estop",
@@ -18,7 +19,7 @@
   const $ = (id) => document.getElementById(id);
   const state = {
     ws: null, channelsByTopic: {}, topicBySub: {}, nextSub: 1, clientChannels: {},
-    truth: null, status: null, plan: null, planResult: null, goal: null, estimate: null,
+    truth: null, status: null, view: null, plan: null, planResult: null, goal: null, estimate: null,
     trail: [], lastGoalId: null, targetDraft: null, stamp: 0,
   };
   window.pivotConsole = state;  // for tests and the curious
@@ -110,14 +111,19 @@
     const o = top.toPx(0, 0);
     ctx.fillText("origin", o[0] + 4, o[1] + 12);
     const s = state.status;
-    // Feet: the support-polygon centre and the robot's waist estimate.
-    if (s) {
-      const base = s.base_position;
-      const yaw = yawOf(quat(s.base_orientation));
-      for (const side_y of [0.095, -0.095]) {  // HRP-2 half hip width
-        const fx = base[0] - Math.sin(yaw) * side_y, fy = base[1] + Math.cos(yaw) * side_y;
-        footprint(ctx, fx, fy, yaw, [0.23, 0.13], "#7a7f8c", false);
+    // Robot from above: links and soles by forward kinematics (server side, robot_view).
+    const v = state.view;
+    if (v) {
+      ctx.save();
+      ctx.fillStyle = "rgba(122,127,140,0.25)"; ctx.strokeStyle = "#7a7f8c"; ctx.lineWidth = 1.5;
+      for (const foot of v.feet) {
+        poly(ctx, foot.map(([x, y]) => top.toPx(x, y)), true); ctx.fill(); ctx.stroke();
       }
+      ctx.strokeStyle = "rgba(74,80,96,0.6)"; ctx.lineWidth = 2;
+      for (const l of v.links) { poly(ctx, [top.toPx(l[0], l[1]), top.toPx(l[3], l[4])]); ctx.stroke(); }
+      ctx.restore();
+    }
+    if (s) {
       dot(ctx, top.toPx(s.p_s_desired[0], s.p_s_desired[1]), 3, "#7a7f8c");
       dot(ctx, top.toPx(s.com[0], s.com[1]), 4, "#d08000");
       dot(ctx, top.toPx(s.p_s[0], s.p_s[1]), 3, "#8a2be2");
@@ -162,20 +168,21 @@
     ctx.strokeStyle = "#889"; ctx.lineWidth = 1;
     poly(ctx, [[0, side.toPx(0, 0)[1]], [W, side.toPx(0, 0)[1]]]); ctx.stroke();
     const s = state.status;
-    if (s) {
-      // Links as the controller knows them: feet on the floor, waist, CoM, hands.
-      const base = s.base_position;
-      const waist = side.toPx(base[0], base[2]);
-      const foot = side.toPx(base[0], 0);
-      const hands = [s.hand_target_right, s.hand_target_left].map((h) => side.toPx(h[0], h[2]));
-      const shoulder = side.toPx(base[0], base[2] + 0.45);
-      const head = side.toPx(base[0], base[2] + 0.7);
-      ctx.strokeStyle = "#4a5060"; ctx.lineWidth = 5; ctx.lineCap = "round";
-      poly(ctx, [foot, [foot[0], (foot[1] + waist[1]) / 2], waist, shoulder]); ctx.stroke();
+    const v = state.view;
+    if (v) {
+      // Robot links (joint origin to joint origin) and soles, from forward kinematics.
+      ctx.save();
+      ctx.strokeStyle = "#4a5060"; ctx.lineWidth = 4; ctx.lineCap = "round";
+      for (const l of v.links) { poly(ctx, [side.toPx(l[0], l[2]), side.toPx(l[3], l[5])]); ctx.stroke(); }
       ctx.lineWidth = 3;
-      for (const h of hands) { poly(ctx, [shoulder, h]); ctx.stroke(); }
-      dot(ctx, head, 9, "#4a5060");
-      dot(ctx, side.toPx(s.com[0], s.com[2]), 4, "#d08000");
+      for (const foot of v.feet) { poly(ctx, [side.toPx(foot[0][0], foot[0][2]), side.toPx(foot[1][0], foot[1][2])]); ctx.stroke(); }
+      ctx.restore();
+      dot(ctx, side.toPx(v.com[0], v.com[2]), 4, "#d08000");
+    } else if (s) {
+      dot(ctx, side.toPx(s.base_position[0], s.base_position[2]), 5, "#4a5060");
+    }
+    if (s) {
+      for (const h of [s.hand_target_right, s.hand_target_left]) dot(ctx, side.toPx(h[0], h[2]), 3, "#2b6cb0");
     }
     const pose = boxPose();
     if (pose) {
@@ -238,6 +245,7 @@
       case "pivot/control/plan": state.plan = msg; showPlan(msg); break;
       case "pivot/control/plan_result": state.planResult = msg; break;
       case "pivot/estimator/object": state.estimate = msg; break;
+      case "pivot/console/robot_view": state.view = msg; break;
       case "pivot/api/goal_state":
         if (!state.goal || state.goal.goal_id !== msg.goal_id || state.goal.status !== msg.status) {
           log(`goal ${msg.goal_id}: ${msg.status}${msg.reason ? " — " + msg.reason : ""}`);
