@@ -31,13 +31,35 @@ pivot_test(operator_gateway_fuzz_test
   LIBS pivot_operator_idl
   LABELS unit TIMEOUT 120)
 
-# libFuzzer target over the same decode + validate path, when the compiler is clang.
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(operator_goal_fuzzer test/goal_fuzzer.cc)
-  target_compile_options(operator_goal_fuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_options(operator_goal_fuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(operator_goal_fuzzer PRIVATE pivot_operator_idl)
-  pivot_strict(operator_goal_fuzzer)
+# libFuzzer target over the same decode + validate path. The project compiles with GCC, so when
+# clang++ is installed the target is built by clang directly from the sources (not part of
+# `all`; build it by name: cmake --build <dir> --target operator_goal_fuzzer; run
+# <dir>/bin/operator_goal_fuzzer -max_total_time=60).
+find_program(PIVOT_CLANGXX NAMES clang++ clang++-16 clang++-15 clang++-14)
+if(PIVOT_CLANGXX)
+  set(_gen ${CMAKE_BINARY_DIR}/idl/gen)
+  set(_fuzz_sources
+    ${CMAKE_CURRENT_SOURCE_DIR}/test/goal_fuzzer.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/idl_adapters.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/goal_validation.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/goal_tracker.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/plan_cycle.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/executive.cc
+    ${CMAKE_SOURCE_DIR}/services/pivot_geometry/src/box_geometry.cc
+    ${CMAKE_SOURCE_DIR}/services/pivot_geometry/src/pivot_motion.cc
+    ${CMAKE_SOURCE_DIR}/services/pivot_geometry/src/pivot_planner.cc
+    ${_gen}/pivot_idl/operator_api.cxx
+    ${_gen}/pivot_idl/control.cxx)
+  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  set(_fuzz_out ${CMAKE_BINARY_DIR}/bin/operator_goal_fuzzer)
+  add_custom_command(OUTPUT ${_fuzz_out}
+    COMMAND ${PIVOT_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address -w
+            -I${CMAKE_CURRENT_SOURCE_DIR}/include -I${CMAKE_SOURCE_DIR}/services/pivot_geometry/include
+            -I${_eigen_inc} -I${_gen} ${_fuzz_sources} -lfastcdr -o ${_fuzz_out}
+    DEPENDS ${_fuzz_sources} pivot_idl
+    COMMENT "clang++ libFuzzer target operator_goal_fuzzer"
+    VERBATIM)
+  add_custom_target(operator_goal_fuzzer DEPENDS ${_fuzz_out})
 endif()
 
 # Benchmark (not a CTest test): build/bin/bench_operator_gateway

@@ -15,6 +15,8 @@ std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
 }
 
 constexpr double kResetSettleSim = 0.25;   // s
+// ControlStatus.message of a controller held by COMMAND_HOLD (services/pivot_control).
+constexpr const char* kHeldMessage = "held by command";
 constexpr double kResetSettleWall = 0.05;  // s
 
 bool Running(Phase p) {
@@ -288,7 +290,7 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
   // A plan of ours running though its goal ended (it was swapped in after the hold): hold again,
   // at most every 0.2 s.
   if (!tracker_.active() && held_ && s.plan_id == plan_id_ && !plan_id_.empty() &&
-      Running(s.phase) && wall_s - hold_wall_ > 0.2) {
+      Running(s.phase) && s.message != kHeldMessage && wall_s - hold_wall_ > 0.2) {
     hold_wall_ = wall_s;
     out->commands.push_back(CommandRequest{CommandKind::kHold, "plan of an ended goal"});
   }
