@@ -4,16 +4,20 @@
  * operator API is vendor-neutral.
  *
  *   cyclone_move_client [--domain N] [--cancel-after S] [--timeout S] [--match-timeout S]
- *                       [--send-only] GOAL_ID X Y YAW [POSITION_TOLERANCE [YAW_TOLERANCE]]
+ *                       [--settle S] [--strict] [--send-only]
+ *                       GOAL_ID X Y YAW [POSITION_TOLERANCE [YAW_TOLERANCE]]
  *
  * Writes one MoveBoxGoal on pivot/api/goal once the gateway's reader has matched, prints
  * every GoalState the gateway publishes for that id on pivot/api/goal_state, and exits on
  * the first final state: 0 SUCCEEDED, 3 REJECTED, 4 ABORTED, 5 CANCELED; 6 on a timeout,
  * 7 when the states break DESIGN §3's order (one ACCEPTED|REJECTED, EXECUTING..., one
  * terminal), 2 on bad arguments. --cancel-after S writes a CancelGoal S seconds after
- * ACCEPTED was seen. --send-only writes the goal, waits until every matched goal reader
- * acknowledged it and exits 0 without following states (any goal reader will do, e.g.
- * `pivot echo pivot/api/goal`). */
+ * ACCEPTED was seen. Before writing, it waits up to --settle S for the gateway's latched
+ * history to arrive, the proof that the gateway's goal_state writer has matched this reader
+ * (discovery completes on each side at its own time); without that proof a missing first
+ * ACCEPTED is reported but tolerated, unless --strict. --send-only writes the goal, waits
+ * until every matched goal reader acknowledged it and exits 0 without following states
+ * (any goal reader will do, e.g. `pivot echo pivot/api/goal`). */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -61,7 +65,7 @@ static int exit_code_for(pivot_api_GoalStatus s) {
 static void usage(FILE *out) {
   fprintf(out,
           "usage: cyclone_move_client [--domain N] [--cancel-after S] [--timeout S]\n"
-          "                           [--match-timeout S] [--send-only]\n"
+          "                           [--match-timeout S] [--settle S] [--strict] [--send-only]\n"
           "                           GOAL_ID X Y YAW [POS_TOL [YAW_TOL]]\n"
           "  Sends a MoveBoxGoal (world frame: metres, radians; tolerance 0 = the gateway's\n"
           "  default) over Cyclone DDS and follows its GoalState until a final state.\n"
@@ -70,6 +74,9 @@ static void usage(FILE *out) {
           "  --timeout S        give up waiting for a final state after S seconds (600)\n"
           "  --match-timeout S  give up waiting for the gateway's endpoints after S (30)\n"
           "  --send-only        write the goal, wait for its acknowledgement, exit 0\n"
+          "  --settle S         after matching, wait up to S (2) for the gateway's history\n"
+          "  --strict           a missing ACCEPTED is a protocol violation even when the\n"
+          "                     gateway's writer may have matched this reader late\n"
           "exit: 0 SUCCEEDED, 3 REJECTED, 4 ABORTED, 5 CANCELED, 6 timeout, 7 protocol\n"
           "      violation, 2 bad arguments or DDS setup failure\n");
 }
@@ -80,6 +87,8 @@ struct Options {
   double timeout_s;
   double match_timeout_s;
   bool send_only;
+  double settle_s;
+  bool strict;
   const char *goal_id;
   double x, y, yaw, position_tolerance, yaw_tolerance;
 };
@@ -92,6 +101,8 @@ static bool parse_args(int argc, char **argv, struct Options *o) {
   o->position_tolerance = 0.0;
   o->yaw_tolerance = 0.0;
   o->send_only = false;
+  o->settle_s = 2.0;
+  o->strict = false;
   const char *positional[6];
   int n = 0;
   for (int i = 1; i < argc; ++i) {
@@ -108,8 +119,10 @@ static bool parse_args(int argc, char **argv, struct Options *o) {
       }
     } else if (strcmp(a, "--send-only") == 0) {
       o->send_only = true;
+    } else if (strcmp(a, "--strict") == 0) {
+      o->strict = true;
     } else if (strcmp(a, "--cancel-after") == 0 || strcmp(a, "--timeout") == 0 ||
-               strcmp(a, "--match-timeout") == 0) {
+               strcmp(a, "--match-timeout") == 0 || strcmp(a, "--settle") == 0) {
       double v;
       if (!has_value || !cyc_parse_double(argv[++i], &v) || !isfinite(v) || v < 0.0) {
         fprintf(stderr, "%s needs a number of seconds >= 0\n", a);
@@ -117,6 +130,7 @@ static bool parse_args(int argc, char **argv, struct Options *o) {
       }
       if (strcmp(a, "--cancel-after") == 0) o->cancel_after_s = v;
       else if (strcmp(a, "--timeout") == 0) o->timeout_s = v;
+      else if (strcmp(a, "--settle") == 0) o->settle_s = v;
       else o->match_timeout_s = v;
     } else if (a[0] == '-' && a[1] == '-') {
       fprintf(stderr, "unknown option %s\n", a);
@@ -162,11 +176,13 @@ struct Tracker {
   unsigned count;
 };
 
-/* Returns NULL if `s` may follow what was seen so far, else what is wrong. */
-static const char *check_order(const struct Tracker *t, pivot_api_GoalStatus s) {
+/* Returns NULL if `s` may follow what was seen so far, else what is wrong. `lenient`: a first
+ * state after ACCEPTED (EXECUTING or terminal) is taken to imply the ACCEPTED this reader did
+ * not get — possible only when the gateway's writer matched this reader after replacing it. */
+static const char *check_order(const struct Tracker *t, pivot_api_GoalStatus s, bool lenient) {
   if (t->terminal) return "a state after the final state";
   if (!t->answered) {
-    if (s != pivot_api_GOAL_ACCEPTED && s != pivot_api_GOAL_REJECTED) {
+    if (s != pivot_api_GOAL_ACCEPTED && s != pivot_api_GOAL_REJECTED && !lenient) {
       return "the first state is neither ACCEPTED nor REJECTED";
     }
     return NULL;
@@ -253,16 +269,39 @@ int main(int argc, char **argv) {
   void *samples[MAX_SAMPLES];
   dds_sample_info_t infos[MAX_SAMPLES];
 
-  /* A goal id used before has a latched state already: show it, but do not count it. */
-  memset(samples, 0, sizeof samples);
-  int n = dds_take(r_state, samples, infos, MAX_SAMPLES, MAX_SAMPLES);
-  for (int i = 0; i < n; ++i) {
-    const pivot_api_GoalState *s = samples[i];
-    if (infos[i].valid_data && strcmp(s->goal_id, goal.goal_id) == 0) {
-      printf("(earlier state of goal %s: %s)\n", s->goal_id, status_name(s->status));
+  /* Discovery is not symmetric: this reader has matched the gateway's goal_state writer, but
+   * that writer may not have matched this reader yet. If it matches only after the goal's
+   * ACCEPTED was replaced by an EXECUTING (keep-last 1 per goal, DESIGN §3), the ACCEPTED never
+   * reaches this client. The gateway's latched history (the last state of every earlier goal)
+   * arrives as soon as its writer has matched this reader, so it is the proof to wait for;
+   * a gateway without history gives none, and then the client waits --settle seconds.
+   * A goal id used before has a latched state already: it is shown, not counted. */
+  int history = 0;
+  if (opt.send_only) opt.settle_s = 0.0;  /* any goal reader will do; there may be no gateway */
+  const double t_settle = cyc_now_s();
+  int n = 0;
+  while (history == 0 && cyc_now_s() - t_settle < opt.settle_s && !g_interrupted) {
+    dds_waitset_wait(ws, NULL, 0, DDS_MSECS(50));
+    memset(samples, 0, sizeof samples);
+    n = dds_take(r_state, samples, infos, MAX_SAMPLES, MAX_SAMPLES);
+    for (int i = 0; i < n; ++i) {
+      const pivot_api_GoalState *s = samples[i];
+      if (!infos[i].valid_data) continue;
+      ++history;
+      if (strcmp(s->goal_id, goal.goal_id) == 0) {
+        printf("(earlier state of goal %s: %s)\n", s->goal_id, status_name(s->status));
+      }
     }
+    if (n > 0) dds_return_loan(r_state, samples, n);
   }
-  if (n > 0) dds_return_loan(r_state, samples, n);
+  if (opt.send_only) {
+    /* nothing to report */
+  } else if (history > 0) {
+    printf("gateway history received (%d earlier goal state%s): its writer has matched this "
+           "reader\n", history, history == 1 ? "" : "s");
+  } else {
+    printf("no gateway history within %.1f s (a fresh gateway has none)\n", opt.settle_s);
+  }
 
   dds_return_t wrc = dds_write(w_goal, &goal);
   if (wrc < 0) {
@@ -333,7 +372,8 @@ int main(int argc, char **argv) {
              s->box.yaw, t, s->reason[0] ? " reason \"" : "", s->reason,
              s->reason[0] ? "\"" : "");
       fflush(stdout);
-      const char *bad = check_order(&tr, s->status);
+      const bool lenient = !opt.strict && history == 0;
+      const char *bad = check_order(&tr, s->status, lenient);
       if (bad != NULL) {
         fprintf(stderr, "protocol violation: %s (%s after %s)\n", bad, status_name(s->status),
                 tr.count ? status_name(tr.last) : "nothing");
@@ -343,6 +383,14 @@ int main(int argc, char **argv) {
       }
       ++tr.count;
       tr.last = s->status;
+      if (!tr.answered && s->status != pivot_api_GOAL_ACCEPTED &&
+          s->status != pivot_api_GOAL_REJECTED) {
+        printf("(ACCEPTED not received: the gateway's writer matched this reader after "
+               "replacing it; --strict makes this an error)\n");
+        tr.answered = true;
+        tr.accepted = true;
+        tr.accepted_at = cyc_now_s();
+      }
       if (s->status == pivot_api_GOAL_ACCEPTED || s->status == pivot_api_GOAL_REJECTED) {
         tr.answered = true;
         tr.accepted = s->status == pivot_api_GOAL_ACCEPTED;

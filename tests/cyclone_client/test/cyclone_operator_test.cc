@@ -74,12 +74,15 @@ TEST_F(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalSucceeds) {
   EXPECT_GT(reason.size(), 10u) << reason;
   std::printf("REJECTED reason as Cyclone received it: %s\n", reason.c_str());
 
-  // 0.1 m ahead of the paper box (x = 0.38 m): the shortest goal that needs a pivot cycle.
+  // 0.1 m ahead of the paper box (x = 0.38 m). --strict with a long --settle: the REJECTED
+  // above is in the gateway's latched history, so the client writes its goal only once that
+  // history has arrived (the gateway's writer has matched it) and must then see every state.
   const auto good = RunCommand({"cyclone_move_client", "--domain", d, "--timeout", "400",
-                                "cyclone-good-1", "0.48", "0", "0"},
+                                "--strict", "--settle", "60", "cyclone-good-1", "0.48", "0", "0"},
                                {}, std::chrono::seconds(420));
   const auto states = States(good.output, "cyclone-good-1");
   std::printf("%s", good.output.c_str());
+  EXPECT_NE(good.output.find("gateway history received"), std::string::npos) << good.output;
   ASSERT_GE(states.size(), 3u) << good.output << "\n--- processes ---\n" << mesh->Log();
   EXPECT_EQ(states.front(), "ACCEPTED") << Join(states);
   EXPECT_EQ(states[1], "EXECUTING") << Join(states);
@@ -93,15 +96,26 @@ TEST_F(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalSucceeds) {
   EXPECT_TRUE(mesh->running()) << mesh->Log();
 }
 
-// --cancel-after: CancelGoal from Cyclone -> CANCELED, the mesh still up.
-TEST_F(CycloneOperatorTest, CancelFromCycloneEndsTheGoalCanceled) {
+// A non-finite target is REJECTED; then --cancel-after: CancelGoal from Cyclone -> CANCELED,
+// the mesh still up.
+TEST_F(CycloneOperatorTest, NanGoalIsRejectedThenCancelFromCycloneEndsTheGoalCanceled) {
   const int domain = 78;
   auto mesh = StartMesh(domain, "cancel");
-  const auto r = RunCommand({"cyclone_move_client", "--domain", std::to_string(domain),
-                             "--cancel-after", "1", "--timeout", "120", "cyclone-cancel-1", "0.68",
-                             "0", "0"},
+  const std::string d = std::to_string(domain);
+  const auto bad = RunCommand({"cyclone_move_client", "--domain", d, "--timeout", "60",
+                               "cyclone-bad-nan", "nan", "0", "0"},
+                              {}, std::chrono::seconds(120));
+  EXPECT_EQ(bad.exit_code, 3) << bad.output << "\n--- processes ---\n" << mesh->Log();
+  EXPECT_NE(bad.output.find("result: REJECTED: "), std::string::npos) << bad.output;
+  std::printf("%s", bad.output.c_str());
+
+  const auto r = RunCommand({"cyclone_move_client", "--domain", d, "--cancel-after", "1",
+                             "--timeout", "120", "--strict", "--settle", "60", "cyclone-cancel-1",
+                             "0.68", "0", "0"},
                             {}, std::chrono::seconds(180));
   const auto states = States(r.output, "cyclone-cancel-1");
+  std::printf("%s", r.output.c_str());
+  EXPECT_NE(r.output.find("gateway history received"), std::string::npos) << r.output;
   ASSERT_GE(states.size(), 2u) << r.output << "\n--- processes ---\n" << mesh->Log();
   EXPECT_EQ(states.front(), "ACCEPTED") << Join(states);
   EXPECT_EQ(states.back(), "CANCELED") << r.output;
