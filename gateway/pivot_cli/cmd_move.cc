@@ -179,7 +179,8 @@ int RunMove(CliContext& context, const MoveArgs& a) {
         final_state = s;
         break;
       }
-      if (Clock::now() - last_print > std::chrono::milliseconds(200) || !tty) {
+      // A live line on a terminal; one line a second into a log.
+      if (Clock::now() - last_print > std::chrono::milliseconds(tty ? 200 : 1000)) {
         last_print = Clock::now();
         const auto j = ToJson(s, goal);
         std::fprintf(stderr, "%s%-9s steps %3u/%-3u  distance left %.3f m  yaw left %.3f rad%s",

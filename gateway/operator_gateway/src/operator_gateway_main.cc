@@ -261,7 +261,10 @@ int main(int argc, char** argv) {
   app.add_option("--cycle-primitives", options.cycle_primitives, "pivot primitives per closed-loop cycle (2)");
   app.add_option("--status-timeout", options.status_silence_wall_s,
                  "wall seconds without controller status while a plan runs before the goal aborts (2)");
+  double max_rotate_deg = options.validation.planner.max_rotate_rad * 180.0 / M_PI;
+  app.add_option("--max-rotate-deg", max_rotate_deg, "largest |beta| of one primitive, deg (paper: 15)");
   CLI11_PARSE(app, argc, argv);
+  options.validation.planner.max_rotate_rad = max_rotate_deg * M_PI / 180.0;
   try {
     model.box = pg::BoxGeometry(box_size[0], box_size[1], box_size[2]);
     const pg::FloorPose box{box_pose[0], box_pose[1], box_pose[2]};
