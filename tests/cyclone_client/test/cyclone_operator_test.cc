@@ -109,10 +109,11 @@ TEST(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalRunsToOneTerm
   RecordProperty("good_goal_result", last);
 }
 
-// Issue 7's must-show: the good goal SUCCEEDS. Disabled while the controller sometimes faults
-// on balance in the first pivot cycle of this goal (measured: 2 SUCCEEDED in 5 runs, the others
-// ABORTED "controller fault: balance: static balancing point outside the support polygon").
-// Run it with --gtest_also_run_disabled_tests.
+// Issue 7's must-show: the good goal SUCCEEDS. Disabled while the outcome depends on the
+// controller: measured 2026-12-13, 3 SUCCEEDED in 9 runs (estimated box 0.478, 0.009 for a
+// 0.48, 0 target); 5 ABORTED "controller fault: balance: static balancing point outside the
+// support polygon" in the first cycle, 1 ABORTED on a replanned step beyond the arms' reach.
+// Run it with --gtest_also_run_disabled_tests --gtest_filter='*MustShow*'.
 TEST(CycloneOperatorTest, DISABLED_MustShowGoodGoalSucceeds) {
   const GoalRun run = RunBadThenGoodGoal(79, "must-show");
   ExpectRejectedWithToleranceReason(run.bad, run.log);
