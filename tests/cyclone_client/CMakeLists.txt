@@ -2,7 +2,11 @@
 # project's IDL and topic names, talking to the Fast DDS mesh over the wire. The types are
 # compiled by Cyclone's own idlc from idl/*.idl at build time into this build folder.
 find_package(CycloneDDS QUIET CONFIG)
-if(NOT CycloneDDS_FOUND OR NOT TARGET CycloneDDS::ddsc OR NOT COMMAND idlc_generate)
+# idlc_generate() needs the idlc program (Debian: cyclonedds-tools) and fails the configure
+# without it, so look first.
+find_program(PIVOT_CYCLONE_IDLC idlc)
+if(NOT CycloneDDS_FOUND OR NOT TARGET CycloneDDS::ddsc OR NOT COMMAND idlc_generate
+   OR NOT PIVOT_CYCLONE_IDLC)
   message(STATUS "tests/cyclone_client: Cyclone DDS (cyclonedds-dev, idlc) not found; the "
                  "vendor-neutral client and its tests are skipped")
   return()
