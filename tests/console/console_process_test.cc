@@ -139,6 +139,11 @@ class Operator {
           std::lock_guard<std::mutex> lock(mutex_);
           cancels_.push_back(c.goal_id().to_string());
         });
+    estop_reader_ = &node_.CreateReader<pivot::safety::EStopPubSubType>(
+        "pivot/safety/estop", pivot::mesh::profile::kEvent, [this](const pivot::safety::EStop& e, const pivot::mesh::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          estops_.emplace_back(e.source().to_string(), e.engaged());
+        });
     if (!kHaveGateway) {
       auto& w = node_.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", pivot::mesh::profile::kLatched);
       api::GoalState s;
@@ -153,7 +158,15 @@ class Operator {
     }
   }
   // Both readers matched the console's writers (so nothing it publishes is missed).
-  bool Matched() const { return goal_reader_->MatchedWriters() >= 1 && cancel_reader_->MatchedWriters() >= 1; }
+  bool Matched() const {
+    return goal_reader_->MatchedWriters() >= 1 && cancel_reader_->MatchedWriters() >= 1 &&
+           estop_reader_->MatchedWriters() >= 1;
+  }
+  // (source, engaged) of every e-stop sample seen.
+  std::vector<std::pair<std::string, bool>> EStops() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return estops_;
+  }
   std::optional<api::MoveBoxGoal> Goal(const std::string& id) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& g : goals_) {
@@ -170,9 +183,11 @@ class Operator {
   std::mutex mutex_;
   std::vector<api::MoveBoxGoal> goals_;
   std::vector<std::string> cancels_;
+  std::vector<std::pair<std::string, bool>> estops_;
   pivot::mesh::Node node_;
   pivot::mesh::ReaderBase* goal_reader_ = nullptr;
   pivot::mesh::ReaderBase* cancel_reader_ = nullptr;
+  pivot::mesh::ReaderBase* estop_reader_ = nullptr;
 };
 
 class ConsoleProcess : public ::testing::Test {
@@ -286,7 +301,7 @@ TEST_F(ConsoleProcess, BadInputThroughTheSocketIsAnsweredAndTheServerKeepsRunnin
 }
 
 // The page in chromium: loads, shows the live box pose, sends the goal typed into its form, and
-// Cancel cancels it. With the operator gateway: the goal is accepted and runs, the screenshot
+// Cancel cancels it, E-stop engages and releases. With the operator gateway: the goal is accepted and runs, the screenshot
 // is of it in progress, and Cancel ends it CANCELED.
 TEST_F(ConsoleProcess, PageInChromiumShowsTheBoxSendsAGoalAndCancels) {
   ASSERT_TRUE(Executable("/usr/bin/chromium") || getenv("PIVOT_CHROMIUM"))
@@ -317,6 +332,16 @@ TEST_F(ConsoleProcess, PageInChromiumShowsTheBoxSendsAGoalAndCancels) {
   EXPECT_DOUBLE_EQ(g.target().x(), 0.88);
   EXPECT_DOUBLE_EQ(g.target().y(), 0.0);
   EXPECT_TRUE(WaitUntil([&] { return op.Cancelled(id); }, 10s)) << r.output;
+  // The E-stop button engaged, then released, as source "operator_console".
+  auto from_console = [&] {
+    std::vector<bool> engaged;
+    for (const auto& [source, on] : op.EStops()) {
+      if (source == "operator_console") engaged.push_back(on);
+    }
+    return engaged;
+  };
+  ASSERT_TRUE(WaitUntil([&] { return from_console().size() >= 2; }, 10s)) << r.output;
+  EXPECT_EQ(from_console(), (std::vector<bool>{true, false}));
   if (kHaveGateway) {
     EXPECT_TRUE(s["goalStatus"] == "ACCEPTED" || s["goalStatus"] == "EXECUTING") << r.output;
     EXPECT_EQ(s["finalStatus"], "CANCELED") << r.output;

@@ -68,6 +68,11 @@ try {
     await page.click("#cancel-goal");
     await page.waitForFunction(() => /sent cancel/.test(document.getElementById("log").textContent), null, { timeout: 5000 });
   }
+  // E-stop and its release, last (the robot holds while it is engaged).
+  await page.click("#estop");
+  await page.waitForFunction(() => /E-STOP engaged/.test(document.getElementById("log").textContent), null, { timeout: 5000 });
+  await page.click("#estop-release");
+  await page.waitForFunction(() => /E-stop released/.test(document.getElementById("log").textContent), null, { timeout: 5000 });
   summary.log = await page.evaluate(() => Array.from(document.querySelectorAll("#log li")).map((l) => l.textContent));
   summary.consoleErrors = consoleErrors;
   summary.foreignRequests = foreign;
