@@ -11,9 +11,11 @@ pivot_strict(pivot_operator)
 
 # DDS adapters (ControlStatus / PlanResult / GoalState <-> the core's structs), shared by the
 # process, the `pivot move` command and the tests.
-add_library(pivot_operator_idl STATIC src/idl_adapters.cc)
+add_library(pivot_operator_idl STATIC src/idl_adapters.cc src/operator_profiles.cc)
 target_include_directories(pivot_operator_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pivot_operator_idl PUBLIC pivot_operator pivot_idl)
+target_link_libraries(pivot_operator_idl PUBLIC pivot_operator pivot_idl pivot_mesh)
+target_compile_definitions(pivot_operator_idl PRIVATE
+  PIVOT_OPERATOR_PROFILE_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/profiles/operator_api.xml")
 pivot_strict(pivot_operator_idl)
 
 add_executable(operator_gateway src/operator_gateway_main.cc)

@@ -79,11 +79,12 @@ nlohmann::json ToJson(const api::GoalState& s, const api::MoveBoxGoal& goal) {
 int RunMove(CliContext& context, const MoveArgs& a) {
   Seen seen;
   auto node = context.MakeNode("pivot-move");
-  auto& goal_writer = node->CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", pivot::mesh::profile::kEvent);
-  auto& cancel_writer = node->CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", pivot::mesh::profile::kEvent);
+  og::LoadOperatorProfiles();
+  auto& goal_writer = node->CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", og::kGoalProfile);
+  auto& cancel_writer = node->CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", og::kGoalProfile);
   const std::string id = a.id.empty() ? GeneratedId() : a.id;
   auto& state_reader = node->CreateReader<api::GoalStatePubSubType>(
-      "pivot/api/goal_state", pivot::mesh::profile::kLatched,
+      "pivot/api/goal_state", og::kGoalStateProfile,
       [&seen, &id](const api::GoalState& s, const pivot::mesh::SampleMeta& meta) {
         std::lock_guard<std::mutex> lock(seen.mutex);
         const std::string gid = s.goal_id().to_string();

@@ -5,7 +5,7 @@
 #   build-*/bin/operator_gateway_process_test --gtest_also_run_disabled_tests \
 #       --gtest_filter='OperatorGatewayProcessSucceeds.*'   (PIVOT_BIN_DIR, PIVOT_SOURCE_DIR set)
 add_executable(operator_gateway_process_test operator_gateway_process_test.cc)
-target_link_libraries(operator_gateway_process_test PRIVATE pivot_test_support pivot_mesh pivot_idl
+target_link_libraries(operator_gateway_process_test PRIVATE pivot_test_support pivot_operator_idl pivot_mesh pivot_idl
   GTest::gtest GTest::gtest_main Threads::Threads)
 pivot_strict(operator_gateway_process_test)
 add_dependencies(operator_gateway_process_test operator_gateway hrp2_gateway pivot_control_service)

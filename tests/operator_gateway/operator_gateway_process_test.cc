@@ -25,6 +25,7 @@
 
 #include "pivot/mesh/node.h"
 #include "pivot/mesh/profiles.h"
+#include "pivot/operator_gateway/idl_adapters.h"
 #include "pivot/testing/subprocess.h"
 
 namespace {
@@ -47,10 +48,11 @@ struct Truth {
 class Operator {
  public:
   explicit Operator(int domain) : node_(pivot::mesh::Node::Options::For("operator_gateway_test", domain)) {
-    goal_writer_ = &node_.CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", pivot::mesh::profile::kEvent);
-    cancel_writer_ = &node_.CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", pivot::mesh::profile::kEvent);
+    pivot::operator_gateway::LoadOperatorProfiles();
+    goal_writer_ = &node_.CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", pivot::operator_gateway::kGoalProfile);
+    cancel_writer_ = &node_.CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", pivot::operator_gateway::kGoalProfile);
     state_reader_ = &node_.CreateReader<api::GoalStatePubSubType>(
-        "pivot/api/goal_state", pivot::mesh::profile::kLatched,
+        "pivot/api/goal_state", pivot::operator_gateway::kGoalStateProfile,
         [this](const api::GoalState& s, const pivot::mesh::SampleMeta&) {
           std::lock_guard<std::mutex> lock(mutex_);
           states_.push_back(s);

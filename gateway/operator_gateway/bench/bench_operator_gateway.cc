@@ -68,15 +68,16 @@ BENCHMARK(BM_ValidateOneMetreGoal)->Unit(benchmark::kMillisecond);
 class StateListener {
  public:
   explicit StateListener(int domain) : node_(pivot::mesh::Node::Options::For("bench_operator_gateway", domain)) {
+    og::LoadOperatorProfiles();
     reader_ = &node_.CreateReader<pivot::api::GoalStatePubSubType>(
-        "pivot/api/goal_state", pivot::mesh::profile::kLatched,
+        "pivot/api/goal_state", og::kGoalStateProfile,
         [this](const pivot::api::GoalState& s, const pivot::mesh::SampleMeta&) {
           if (s.status() != pivot::api::GOAL_ACCEPTED) return;
           std::lock_guard<std::mutex> lock(mutex_);
           accepted_[s.goal_id().to_string()] = Clock::now();
           cv_.notify_all();
         });
-    writer_ = &node_.CreateWriter<pivot::api::MoveBoxGoalPubSubType>("pivot/api/goal", pivot::mesh::profile::kEvent);
+    writer_ = &node_.CreateWriter<pivot::api::MoveBoxGoalPubSubType>("pivot/api/goal", og::kGoalProfile);
   }
   bool WaitMatched() {
     return writer_->WaitForReaders(1, std::chrono::seconds(30)) && reader_->WaitForWriters(1, std::chrono::seconds(30));

@@ -45,8 +45,9 @@ namespace api = pivot::api;
 namespace ctl = pivot::control;
 using Clock = std::chrono::steady_clock;
 
-// goal_state instances kept registered: Fast DDS's default resource limits allow 10 instances
-// per writer, so the oldest finished goals are unregistered beyond this many.
+// goal_state instances kept registered. The gateway's own profile has room for 5000, but a
+// client reading with Fast DDS's default resource limits (10 instances) would stop taking new
+// goal ids, so the oldest finished goals are unregistered beyond this many.
 constexpr std::size_t kKeptGoalInstances = 8;
 
 struct CancelEvent {
@@ -61,14 +62,15 @@ class OperatorGateway : public Service {
 
   void OnConfigure(ServiceContext& context) override {
     auto& node = context.node;
-    state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", profile::kLatched);
+    og::LoadOperatorProfiles();
+    state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", og::kGoalStateProfile);
     plan_writer_ = &node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", profile::kLatched);
     command_writer_ = &node.CreateWriter<ctl::ControlCommandPubSubType>("pivot/control/command", profile::kEvent);
     node.CreateReader<api::MoveBoxGoalPubSubType>(
-        "pivot/api/goal", profile::kEvent,
+        "pivot/api/goal", og::kGoalProfile,
         [this](const api::MoveBoxGoal& g, const SampleMeta&) { Push(og::FromIdl(g)); });
     node.CreateReader<api::CancelGoalPubSubType>(
-        "pivot/api/cancel", profile::kEvent,
+        "pivot/api/cancel", og::kGoalProfile,
         [this](const api::CancelGoal& c, const SampleMeta&) { Push(CancelEvent{c.goal_id().to_string()}); });
     node.CreateReader<ctl::PlanResultPubSubType>(
         "pivot/control/plan_result", profile::kEvent,

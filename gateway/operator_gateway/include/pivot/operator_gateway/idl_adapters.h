@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <pivot_idl/control.h>
 #include <pivot_idl/operator_api.h>
@@ -25,6 +27,16 @@ GoalStatus FromIdl(pivot::api::GoalStatus s);
 // 64 items (the plan's sequence bound).
 pivot::control::PivotPlan ToIdl(const PlanRequest& r, const GatewayModel& model);
 pivot::control::ControlCommand ToIdl(const CommandRequest& c, std::uint64_t seq);
+
+// Fast DDS profiles of the operator API topics (profiles/operator_api.xml): the QoS of
+// DESIGN §3 with room for 5000 goal ids (Fast DDS's default resource limits allow 10 instances).
+inline constexpr const char* kGoalProfile = "pivot.api.goal";             // goal, cancel
+inline constexpr const char* kGoalStateProfile = "pivot.api.goal_state";  // goal_state
+// Where that file is: env PIVOT_OPERATOR_PROFILE, else the source tree's copy.
+std::string OperatorProfilePath();
+// Validates and loads it into Fast DDS (pivot::mesh::LoadProfiles); call before creating the
+// API endpoints. Throws pivot::mesh::MeshError naming the problem.
+void LoadOperatorProfiles();
 
 // Floor pose of a box frame given as position [x y z] and quaternion [w x y z].
 pg::FloorPose FloorOf(const std::array<double, 3>& position, const std::array<double, 4>& wxyz);
