@@ -38,6 +38,15 @@ add_executable(cyclone_mesh_probe src/cyclone_mesh_probe.c)
 target_link_libraries(cyclone_mesh_probe PRIVATE cyclone_pivot_types)
 pivot_strict(cyclone_mesh_probe)
 
+# Benchmark (not a CTest test): Cyclone goal written -> gateway's answer taken, across vendors.
+if(TARGET operator_gateway)
+  add_executable(bench_cyclone_goal_answer bench/bench_cyclone_goal_answer.cc)
+  target_link_libraries(bench_cyclone_goal_answer PRIVATE cyclone_pivot_types pivot_launch
+    benchmark::benchmark)
+  pivot_strict(bench_cyclone_goal_answer)
+  add_dependencies(bench_cyclone_goal_answer operator_gateway)
+endif()
+
 # Wire interop with the project's own processes, both directions, without the operator
 # gateway: Cyclone reads heartbeats and control status, sends plans, reads plan results;
 # `pivot echo` (Fast DDS) decodes the MoveBoxGoals Cyclone writes.

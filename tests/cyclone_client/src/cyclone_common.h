@@ -9,6 +9,10 @@
 
 #include "dds/dds.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Process exit codes, shared so that scripts can tell the cases apart. */
 enum {
   CYC_EXIT_OK = 0,        /* goal SUCCEEDED / every expectation of the probe met */
@@ -51,5 +55,9 @@ bool cyc_copy_bounded(char *dst, size_t capacity, const char *src);
 
 /* Prints "what: dds error text" to stderr. */
 void cyc_report(const char *what, dds_return_t rc);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* PIVOT_CYCLONE_COMMON_H */
