@@ -28,9 +28,8 @@ int BenchDomain() {
 }
 
 // Goals per gateway. The gateway's goal reader (Fast DDS default resource limits,
-// max_instances 10) stops receiving goals after 10 goal ids, whichever writers sent them
-// (measured: the 11th and 12th goals from separate client processes were never answered), so
-// each repetition starts a fresh gateway and sends a warm-up goal and 9 timed ones.
+// max_instances 10) never receives an 11th goal id from a writer that stays alive (measured),
+// so each repetition starts a fresh gateway and sends a warm-up goal and 9 timed ones.
 constexpr int kGoalsPerGateway = 9;
 
 struct Client {
