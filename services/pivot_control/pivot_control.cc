@@ -74,6 +74,7 @@ struct Outbox {
   pivot::sim::JointTargets targets;
   pivot::control_loop::LoopStatus status;
   bool stepped = false;   // status is fresh (false: a re-sent command, no status)
+  bool has_status = false;  // some cycle has run the loop (status holds real values)
   bool held = false;      // loop held by command or plan swap
   double loop_period_us = 0.0;
   std::uint64_t overruns = 0;
@@ -153,10 +154,13 @@ class PivotControl : public Service {
         }
         if (!out.held) {
           loop_->Step(sample, &out.targets, &out.status);
-          out.stepped = true;
+          out.has_status = true;
         } else if (!have_last) {
           out.targets.q = sample.q;  // nothing commanded yet: hold where the robot is
         }
+        // Held cycles re-publish the last status (message says held), so readers see the
+        // controller alive and where it stopped.
+        out.stepped = true;
         if (have_last) {
           out.loop_period_us =
               std::chrono::duration<double, std::micro>(arrival - last_arrival).count();
@@ -263,13 +267,14 @@ class PivotControl : public Service {
     st->hand_error_left(out.left_hand_error);
     Put<3>(st->hand_target_right(), out.right_hand_target);
     Put<3>(st->hand_target_left(), out.left_hand_target);
-    // The box pose the controller works with: the plan's pose now (the estimator's grasp
-    // offsets are not fed back yet).
-    st->box_estimate_valid(false);
+    // The box: measured through the hands while they hold it, frozen at release (the
+    // estimator's grasp offsets are not fed back yet); the plan's pose when there is none.
     Put<3>(st->box_planned_position(), out.box_planned.translation);
     PutQuat(st->box_planned_orientation(), Eigen::Quaterniond(out.box_planned.rotation));
-    Put<3>(st->box_position(), out.box_planned.translation);
-    PutQuat(st->box_orientation(), Eigen::Quaterniond(out.box_planned.rotation));
+    const auto& box = out.box_measured_valid ? out.box_measured : out.box_planned;
+    st->box_estimate_valid(out.box_measured_valid);
+    Put<3>(st->box_position(), box.translation);
+    PutQuat(st->box_orientation(), Eigen::Quaterniond(box.rotation));
     st->control_step_us(s.step_time_us);
     st->loop_period_us(o.loop_period_us);
     st->overruns(o.overruns);
@@ -285,8 +290,20 @@ class PivotControl : public Service {
     std::unique_ptr<pivot::control_loop::ControlLoop> fresh, retired;
     if (ok) {
       try {
+        // The new plan starts where the robot stands now (world frame kept across plans).
+        // Taken from the outbox, not from loop_ under plan_mutex_: the loop thread try-locks
+        // that one and would skip a cycle, which breaks lockstep repeatability.
+        Eigen::Isometry3d right_sole, left_sole;
+        bool have_stance;
+        {
+          std::lock_guard<std::mutex> lock(out_mutex_);
+          have_stance = outbox_.has_status;
+          right_sole = outbox_.status.right_sole;
+          left_sole = outbox_.status.left_sole;
+        }
         fresh = std::make_unique<pivot::control_loop::ControlLoop>(
             *model_, pivot::pivot_control::OptionsForPlan(base_options_, plan));
+        if (have_stance) fresh->controller().SetStance(right_sole, left_sole);
         ok = fresh->LoadPlan(plan.box, plan.initial, plan.steps, &why);
       } catch (const std::exception& e) {
         ok = false;

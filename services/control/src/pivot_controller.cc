@@ -24,6 +24,12 @@ Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3
 
 double Yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
+// Mid-feet heading of two footholds: the mean direction of the soles' x axes.
+double StanceHeading(const Eigen::Isometry3d& right, const Eigen::Isometry3d& left) {
+  const Eigen::Vector3d f = right.linear().col(0) + left.linear().col(0);
+  return std::atan2(f.y(), f.x());
+}
+
 }  // namespace
 
 const char* PhaseName(Phase p) {
@@ -65,6 +71,10 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(balance_fault_time, "balance_fault_time");
   pos(release_duration, "release_duration");
   pos(step_trigger_distance, "step_trigger_distance");
+  if (!(follow_distance > 0.0 && follow_distance <= 1.0))
+    err << "ControllerOptions.follow_distance must be in (0, 1] m (is " << follow_distance << "); ";
+  if (!(step_trigger_yaw > 0.0 && step_trigger_yaw < M_PI))
+    err << "ControllerOptions.step_trigger_yaw must be in (0, pi) rad (is " << step_trigger_yaw << "); ";
   if (!(std::isfinite(grasp_settle_time) && grasp_settle_time >= 0.0))
     err << "ControllerOptions.grasp_settle_time must be >= 0; ";
   if (!(std::isfinite(box_mass) && box_mass >= 0.0)) err << "ControllerOptions.box_mass must be >= 0; ";
@@ -118,8 +128,8 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
   // Preallocated support polygon state.
   support_.Clear();
   robot_model::ForwardKinematics(model, robot_model::StandingConfiguration(model, robot_model::Model::HalfSitting()), &odom_);
-  default_right_foot_ = odom_.frame_pose[model.FrameIndex("r_sole")];
-  default_left_foot_ = odom_.frame_pose[model.FrameIndex("l_sole")];
+  stance_right_ = odom_.frame_pose[model.FrameIndex("r_sole")];
+  stance_left_ = odom_.frame_pose[model.FrameIndex("l_sole")];
 }
 
 Eigen::Isometry3d PivotController::EstimateBasePose(const robot_model::JointVector& q_joints,
@@ -132,8 +142,8 @@ Eigen::Isometry3d PivotController::EstimateBasePose(const robot_model::JointVect
   q[6] = r.z();
   q.tail<kNumJoints>() = q_joints;
   robot_model::ForwardKinematics(model_, q, &odom_);  // base at the origin
-  const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : default_right_foot_;
-  const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : default_left_foot_;
+  const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : stance_right_;
+  const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : stance_left_;
   bool use_r = true, use_l = true;
   if (phase_ == Phase::kStep) {
     use_r = stepper_.targets().right_support;
@@ -179,11 +189,10 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
   if (!pred.ok) return fail("LoadPlan: " + pred.error);
   {
     // Reach: walk the plan with the robot's mid-feet frame (plan steps and the D rule).
-    const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : default_right_foot_;
-    const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : default_left_foot_;
+    const Eigen::Isometry3d& fr = initialised_ ? targets_.right_foot : stance_right_;
+    const Eigen::Isometry3d& fl = initialised_ ? targets_.left_foot : stance_left_;
     Eigen::Vector2d mid = 0.5 * (fr.translation() + fl.translation()).head<2>();
-    double heading = initialised_ ? targets_.heading : 0.0;
-    Eigen::Vector2d box_at_step = pred.trajectory.PoseAt(0.0).translation.head<2>();
+    double heading = initialised_ ? targets_.heading : StanceHeading(fr, fl);
     const Eigen::Vector3d gr = box.GraspPoint(true, options_.grasp_height);
     const Eigen::Vector3d gl = box.GraspPoint(false, options_.grasp_height);
     const auto& segs = pred.trajectory.segments();
@@ -193,7 +202,6 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
         const Eigen::Rotation2Dd rot(heading);
         mid += rot * Eigen::Vector2d(sg.step.distance_m, sg.step.lateral_m);
         heading += sg.step.turn_rad;
-        box_at_step = sg.end_pose.translation.head<2>();
         continue;
       }
       const int n = std::max(2, static_cast<int>(std::ceil((sg.t_end - sg.t_start) / 0.05)));
@@ -216,13 +224,11 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
         }
       }
       const bool next_is_step = i + 1 < segs.size() && segs[i + 1].step.type == StepType::kStep;
-      if (options_.auto_step && !sg.end.inclined && !next_is_step) {
-        const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading));
-        const double d = (sg.end_pose.translation.head<2>() - box_at_step).dot(fwd);
-        if (d > options_.step_trigger_distance) {
-          mid += std::min(d, options_.stepper.max_step_length) * fwd;
-          box_at_step = sg.end_pose.translation.head<2>();
-        }
+      Eigen::Vector3d st;
+      if (options_.auto_step && !sg.end.inclined && !next_is_step &&
+          FollowStep(sg.end_pose.Floor(), mid, heading, &st)) {
+        mid += Eigen::Rotation2Dd(heading) * st.head<2>();
+        heading += st.z();
       }
     }
   }
@@ -235,8 +241,22 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
   return true;
 }
 
+void PivotController::SetStance(const Eigen::Isometry3d& right_sole,
+                                const Eigen::Isometry3d& left_sole) {
+  stance_right_ = right_sole;
+  stance_left_ = left_sole;
+}
+
+void PivotController::Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const {
+  *right_sole = initialised_ ? targets_.right_foot : stance_right_;
+  *left_sole = initialised_ ? targets_.left_foot : stance_left_;
+}
+
 void PivotController::Reset() {
+  // The robot stays where it stands: re-initialisation starts from the current footholds.
+  Stance(&stance_right_, &stance_left_);
   initialised_ = false;
+  box_measured_valid_ = false;
   phase_ = Phase::kIdle;
   start_requested_ = false;
   message_ = "";
@@ -273,12 +293,17 @@ double PivotController::DesiredVerticalLoad(double t) const {
   return on_vertex * options_.vertical_load_share * std::clamp(weight * r_c / r_g, 0.0, weight);
 }
 
+void PivotController::TrimLeftPress(double f_left) {
+  const ControllerOptions& o = options_;
+  left_trim_ = std::clamp(left_trim_ + o.left_trim_gain * (f_left - o.impedance.desired_force) * o.dt,
+                          -o.max_left_trim, o.max_left_trim);
+}
+
 double PivotController::HoldBox(double measured_load, double f_right, double f_left) {
   const ControllerOptions& o = options_;
   const double desired = DesiredVerticalLoad(seq_t_);
   UpdateVerticalOffset(measured_load, desired);
-  left_trim_ = std::clamp(left_trim_ + o.left_trim_gain * (f_left - o.impedance.desired_force) * o.dt,
-                          -o.max_left_trim, o.max_left_trim);
+  TrimLeftPress(f_left);
   BoxGrasps(trajectory_.PoseAt(seq_t_), impedance_.Step(f_right), o.left_press_depth - left_trim_);
   return desired;
 }
@@ -316,6 +341,29 @@ void PivotController::UpdateSupport() {
   if (!stepping || stepper_.targets().left_support)
     support_.AddFoot(targets_.left_foot, so.sole_length, so.sole_width);
   support_.Build();
+}
+
+bool PivotController::FollowStep(const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
+                                 double heading, Eigen::Vector3d* step) const {
+  const ControllerOptions& o = options_;
+  const double yaw_error = std::remainder(box.yaw - heading, 2.0 * M_PI);
+  const Eigen::Vector2d b(box.x, box.y);
+  auto offset = [&](double h) {  // wanted mid-feet for heading h, in the robot frame now
+    return Eigen::Vector2d(Eigen::Rotation2Dd(-heading) *
+                           (b - o.follow_distance * Eigen::Vector2d(std::cos(h), std::sin(h)) - mid));
+  };
+  // A straight waddle swings the box yaw by +-beta: only a larger error makes the robot step,
+  // and a step turns only past half of it, so the waddle gives straight steps.
+  const Eigen::Vector2d d0 = offset(heading);
+  if (std::abs(yaw_error) <= o.step_trigger_yaw && d0.x() <= o.step_trigger_distance &&
+      std::abs(d0.y()) <= o.step_trigger_distance)
+    return false;
+  const bool turn = std::abs(yaw_error) > 0.5 * o.step_trigger_yaw;
+  const Eigen::Vector2d d = turn ? offset(box.yaw) : d0;
+  const double l = o.stepper.max_step_length, t = o.stepper.max_turn;
+  *step = Eigen::Vector3d(std::clamp(d.x(), -l, l), std::clamp(d.y(), -l, l),
+                          turn ? std::clamp(yaw_error, -t, t) : 0.0);
+  return true;
 }
 
 bool PivotController::StartStep(double forward, double lateral, double turn) {
@@ -428,8 +476,12 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       }
       case Phase::kGrasp: {
         // The left hand closes the gap in 0.3 s, position-controlled; the right runs eq. (2).
+        // Closed but not touching (the face is a few millimetres off where the estimated box
+        // pose put it, as for the next plan of a goal): its trim presses on until it touches.
+        // One-sided: trimming a grasp that touches lets the first squeeze transient wind it up.
         const double s = MinJerk(t_phase_ / 0.3);
-        const double left = (1.0 - s) * -o.approach_gap + s * o.left_press_depth;
+        if (t_phase_ >= 0.3 && f_l < o.min_manipulation_force) TrimLeftPress(f_l);
+        const double left = (1.0 - s) * -o.approach_gap + s * (o.left_press_depth - left_trim_);
         if (f_r > o.min_manipulation_force && f_l > o.min_manipulation_force)
           UpdateVerticalOffset(vertical_load, 0.0);
         BoxGrasps(trajectory_.PoseAt(0.0), impedance_.Step(f_r), left);
@@ -441,8 +493,6 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           t_phase_ = 0.0;
           seq_t_ = 0.0;
           force_low_ = 0.0;
-          const BoxPose3 b = trajectory_.PoseAt(0.0);
-          box_at_last_step_ = b.translation.head<2>();
         } else if (t_phase_ > o.grasp_timeout) {
           Fault("grasp: forces did not settle to f_xd within grasp_timeout", out);
         }
@@ -464,15 +514,15 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
                    segs[prev].step.type != StepType::kStep && !segs[prev].end.inclined &&
                    ((idx != prev && segs[idx].step.type != StepType::kStep) ||
                     (idx == prev && t_next >= trajectory_.duration() - 1e-9))) {
-          // Paper Fig. 2: after a primitive (also the last one), if the box moved more than D
-          // since the last step, step towards it (unless the plan's next item is a step).
+          // Paper Fig. 2: after a primitive (also the last one) the robot follows the box
+          // (unless the plan's next item is a step).
           auto_step_after_ = prev;
-          const Eigen::Vector2d moved = segs[prev].end_pose.translation.head<2>() - box_at_last_step_;
-          const Eigen::Vector2d fwd(std::cos(targets_.heading), std::sin(targets_.heading));
-          const double d = moved.dot(fwd);
-          if (d > o.step_trigger_distance) {
+          const Eigen::Vector2d mid =
+              0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
+          Eigen::Vector3d st;
+          if (FollowStep(segs[prev].end_pose.Floor(), mid, targets_.heading, &st)) {
             t_next = segs[prev].t_end;
-            stepping = StartStep(std::min(d, o.stepper.max_step_length), 0.0, 0.0);
+            stepping = StartStep(st.x(), st.y(), st.z());
             if (!stepping) Fault(message_, out);
           }
         }
@@ -517,7 +567,6 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
               seq_t_ <= segs[step_segment_].t_start + 1e-9) {
             seq_t_ = segs[step_segment_].t_end;
           }
-          box_at_last_step_ = trajectory_.PoseAt(seq_t_).translation.head<2>();
           phase_ = Phase::kManipulate;
           t_phase_ = 0.0;
           UpdateSupport();
@@ -569,6 +618,24 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       }
     }
   }
+
+  // --- The box through the hands, while both pads hold it (see ControllerOutputs).
+  if (finite && (phase_ == Phase::kManipulate || phase_ == Phase::kStep)) {
+    // Up axis from the pads' orientation (x along the box's vertical edges), heading from the
+    // line between them. (The plan's tilt instead gave 1-4 cm larger errors in Bullet: the
+    // box does not sit in the hands exactly as planned, and the pads see how it does.)
+    const Eigen::Vector3d z = (pad_r.linear().col(0) + pad_l.linear().col(0)).normalized();
+    const Eigen::Vector3d d = pad_l.translation() - pad_r.translation();
+    const Eigen::Vector3d y = (d - d.dot(z) * z).normalized();
+    box_measured_.rotation.col(0) = y.cross(z);
+    box_measured_.rotation.col(1) = y;
+    box_measured_.rotation.col(2) = z;
+    box_measured_.translation = 0.5 * (pad_r.translation() + pad_l.translation()) -
+                                box_measured_.rotation * (0.5 * (grasp_r_box_ + grasp_l_box_));
+    box_measured_valid_ = box_measured_.rotation.allFinite() && box_measured_.translation.allFinite();
+  }
+  out->box_measured_valid = box_measured_valid_;
+  out->box_measured = box_measured_;
 
   // --- Status.
   out->q_command = last_command_;

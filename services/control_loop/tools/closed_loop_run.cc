@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "pivot/control_loop/control_loop.h"
+#include "pivot/pivot_geometry/pivot_planner.h"
 #include "pivot/robot_model/model.h"
 #include "pivot/sim/bullet_backend.h"
 
@@ -35,6 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--load-share", options.controller.vertical_load_share, "");
   app.add_option("--load-gain", options.controller.vertical_load_gain, "m/(N s)");
   app.add_option("--iters", bullet.solver_iterations, "");
+  bool hybrid = false;
+  app.add_flag("--hybrid", hybrid, "PD torque servos on chest, neck and arms (BulletOptions kHybrid)");
   app.add_option("--balance-gain", options.controller.balance.gain, "1/s");
   app.add_option("--balance-rate", options.controller.balance.max_rate, "m/s");
   app.add_option("--left-trim", options.controller.left_trim_gain, "m/(N s)");
@@ -48,8 +51,15 @@ int main(int argc, char** argv) {
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start the plan on a fresh ControlLoop (as the process does)");
   app.add_option("--start-delay", start_delay, "control steps before the plan starts");
+  std::vector<double> goal;
+  int max_cycles = 0;
+  app.add_option("--goal", goal, "x y yaw: closed loop as the operator gateway runs it: plan with "
+                 "PlanPivotSequence from the hand-measured box pose, run the first cycle (two "
+                 "primitives and the steps after them) on a fresh loop, repeat")->expected(3);
+  app.add_option("--cycles", max_cycles, "with --goal: at most this many cycles (0: 40)");
   CLI11_PARSE(app, argc, argv);
 
+  if (hybrid) bullet.servo_mode = pivot::sim::BulletOptions::ServoMode::kHybrid;
   const auto model = pivot::robot_model::LoadModel(pivot::robot_model::DefaultUrdfPath());
   pivot::sim::BulletBackend sim(bullet);
   std::string why;
@@ -66,11 +76,39 @@ int main(int argc, char** argv) {
     t.linear() = Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z).toRotationMatrix();
     return t;
   };
-  auto steps = pivot::pivot_geometry::PaperTable2Sequence();
+  namespace pg = pivot::pivot_geometry;
+  const auto& bs = bullet.box.size;
+  pg::BoxGeometry box(bs[0], bs[1], bs[2]);
+  // First cycle of a plan: items up to the second primitive's incline back, then the steps.
+  auto first_cycle = [](const std::vector<pg::PivotStep>& all) {
+    std::vector<pg::PivotStep> out;
+    int rotations = 0;
+    bool closed = false;  // the second primitive's incline back is in
+    for (const pg::PivotStep& it : all) {
+      if (closed && it.type != pg::StepType::kStep) break;
+      out.push_back(it);
+      if (it.type == pg::StepType::kRotate) ++rotations;
+      if (rotations == 2 && it.type == pg::StepType::kIncline) closed = true;
+    }
+    return out;
+  };
+  auto plan_goal = [&](const pg::FloorPose& from, std::vector<pg::PivotStep>* out) {
+    const pg::Plan plan = pg::PlanPivotSequence(box, from, {goal[0], goal[1], goal[2]});
+    if (!plan.ok) {
+      std::printf("planner: %s\n", plan.reason.c_str());
+      return false;
+    }
+    *out = first_cycle(plan.steps);
+    std::printf("plan: %d primitives %d steps in full; cycle of %zu items\n", plan.summary.primitives,
+                plan.summary.robot_steps, out->size());
+    return true;
+  };
+  auto steps = pg::PaperTable2Sequence();
   for (int i = 0; i < steps_after; ++i)
     steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0));
-  const auto& bs = bullet.box.size;
-  pivot::pivot_geometry::BoxGeometry box(bs[0], bs[1], bs[2]);
+  if (!goal.empty() && !plan_goal({bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, &steps))
+    return 1;
+  int cycle = 1;
   auto& loop0 = *loop_ptr;
   if (!loop0.LoadPlan(box, {bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, steps, &why)) {
     std::fprintf(stderr, "plan: %s\n", why.c_str());
@@ -149,7 +187,34 @@ int main(int argc, char** argv) {
                   pl.x(), pl.y(), pl.z(), tr, tl, o.vertical_load, o.vertical_load_desired, o.vertical_offset);
       if (o.phase == pivot::control::Phase::kFault) break;
     }
-    if (o.phase == pivot::control::Phase::kDone) break;
+    if (o.phase == pivot::control::Phase::kDone) {
+      const pg::FloorPose m = o.box_measured.Floor();
+      std::printf("cycle %d done t %.2f: box measured %.4f %.4f %.2fdeg (valid %d) truth %.4f %.4f %.2fdeg\n",
+                  cycle, sample.stamp, m.x, m.y, m.yaw * 180 / M_PI, o.box_measured_valid,
+                  truth.box.position.x, truth.box.position.y,
+                  pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI);
+      std::printf("      base estimate %.4f %.4f %.2fdeg truth %.4f %.4f %.2fdeg; feet target R %.4f %.4f L %.4f %.4f\n",
+                  st.base_estimate.translation().x(), st.base_estimate.translation().y(),
+                  std::atan2(st.base_estimate.linear()(1, 0), st.base_estimate.linear()(0, 0)) * 180 / M_PI,
+                  truth.base.position.x, truth.base.position.y, pivot::sim::Yaw(truth.base.orientation) * 180 / M_PI,
+                  st.right_sole.translation().x(), st.right_sole.translation().y(),
+                  st.left_sole.translation().x(), st.left_sole.translation().y());
+      if (goal.empty()) break;
+      const double ex = goal[0] - m.x, ey = goal[1] - m.y;
+      if (std::hypot(ex, ey) <= 0.02 && std::abs(std::remainder(goal[2] - m.yaw, 2 * M_PI)) <= 0.05) {
+        std::printf("goal reached (measured)\n");
+        break;
+      }
+      if (++cycle > (max_cycles > 0 ? max_cycles : 40) || !plan_goal(m, &steps)) break;
+      auto next = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
+      next->controller().SetStance(st.right_sole, st.left_sole);
+      if (!next->LoadPlan(box, m, steps, &why)) {
+        std::printf("plan refused: %s\n", why.c_str());
+        break;
+      }
+      next->Start();
+      loop_ptr = std::move(next);
+    }
     sim.Advance();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();

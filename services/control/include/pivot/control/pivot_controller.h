@@ -21,6 +21,7 @@
 // sensor orientation used for forces and the static balancing point.
 #pragma once
 
+#include <cmath>  // M_PI in option defaults
 #include <string>
 #include <vector>
 
@@ -58,7 +59,10 @@ struct ControllerOptions {
   // left_trim_gain * (f_left - f_xd) per second (bounded by max_left_trim). The hand stays a
   // stiff position servo at the time scale of the primitives' motion (time constant ~1/(k_pad *
   // gain) = 0.5 s with 5000 N/m pads at the default), but a box that ended a primitive a few
-  // millimetres off the plan no longer stays squeezed at 35 N by the left hand. 0 = off.
+  // millimetres off the plan no longer stays squeezed at 35 N by the left hand. In the grasp it
+  // runs only while the closed hand does not touch (below min_manipulation_force), so a face a
+  // little off its estimated place (the next plan of a goal starts from a measured pose) is
+  // found. 0 = off.
   double left_trim_gain = 8e-4;   // [m/(N s)]: time constant 1/(5000 N/m * 8e-4) = 0.25 s
   double max_left_trim = 0.01;    // [m]
   // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
@@ -86,10 +90,17 @@ struct ControllerOptions {
   double force_loss_time = 0.25;       // ... for this long during manipulation: fault [s]
   double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
   double release_duration = 1.0;       // [s]
-  // Paper §3 rule: after a primitive, if the box footprint centre is more than D from where it
-  // was at the last step (projected on the robot heading), step by that distance (clamped to the
-  // stepper's max) unless the next sequence item is an explicit step. Default D = 0.05 m.
+  // Paper §3 rule, made independent of where a plan began: after a primitive that leaves the
+  // box resting (unless the next sequence item is an explicit step), the robot follows the box.
+  // Its wanted stance: mid-feet follow_distance behind the box footprint centre along the
+  // heading, the heading turned to the box yaw when they differ by more than half
+  // step_trigger_yaw. It steps there (each component clamped to the stepper's limits) when the
+  // box is more than D = step_trigger_distance further ahead than wanted, or more than D to a
+  // side, or its yaw is more than step_trigger_yaw off the heading. The paper's case:
+  // D = 0.05 m, box 0.38 m ahead.
   bool auto_step = true;
+  double follow_distance = 0.38;                   // [m], (0, 1]
+  double step_trigger_yaw = 20.0 * M_PI / 180.0;   // [rad], (0, pi)
   // Deadman on the state stream: an input whose t does not advance, or advances by more than
   // this, faults (stale or lost robot state). Default 0.05 s (10 cycles). 0 disables.
   double max_input_gap = 0.05;
@@ -155,6 +166,13 @@ struct ControllerOutputs {
   // Box.
   pivot_geometry::BoxPose3 box_planned;
   double box_estimate_error = 0.0;  // |estimate - plan| position [m], 0 without an estimate
+  // The box pose measured through the hands: from the measured pad frames (encoders + leg
+  // odometry) and the nominal grasp (pads at mid-depth of the side faces, grasp_height up),
+  // while both pads press on the box (grasp settled, manipulation, stepping). At release it is
+  // frozen, so after kDone it is the pose where the box was set down. Invalid before the first
+  // settled grasp of the plan. It does not see slip of the box in the pads.
+  bool box_measured_valid = false;
+  pivot_geometry::BoxPose3 box_measured;
 };
 
 class PivotController {
@@ -173,6 +191,14 @@ class PivotController {
   void Reset();
   // Begins the sequence at the next Update (kIdle with a plan -> kApproach).
   void Start() { start_requested_ = true; }
+  // The footholds (r_sole, l_sole world poses) the robot stands on before the first Update:
+  // leg odometry and LoadPlan's reach check start from them. Default: half-sitting with the
+  // mid-feet point at the world origin. A controller that takes over from another one (the next
+  // plan of a goal) is given the other's Stance(), so the world frame carries across plans.
+  // Not real-time; not concurrently with Update().
+  void SetStance(const Eigen::Isometry3d& right_sole, const Eigen::Isometry3d& left_sole);
+  // The footholds now: the reference footholds once initialised, else the SetStance ones.
+  void Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const;
 
   // One 5 ms cycle. Real-time (see the file comment).
   void Update(const ControllerInputs& in, ControllerOutputs* out);
@@ -200,8 +226,13 @@ class PivotController {
   // One cycle of holding the box at the sequence time seq_t_: vertical load regulation, left
   // press trim, impedance step of the right hand, hand targets. Returns the desired load.
   double HoldBox(double measured_load, double f_right, double f_left);
+  void TrimLeftPress(double f_left);  // left_trim_ integrates the left force error
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
+  // The follow rule of ControllerOptions::auto_step for a resting box at `box` and the robot's
+  // mid-feet `mid` and `heading`: true with (forward, lateral, turn) in *step when it steps.
+  bool FollowStep(const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
+                  double heading, Eigen::Vector3d* step) const;
 
   const robot_model::Model& model_;
   ControllerOptions options_;
@@ -211,7 +242,7 @@ class PivotController {
   MomentumStepper stepper_;
   robot_model::Data meas_;  // FK of the measured configuration
   robot_model::Data odom_;  // workspace of EstimateBasePose
-  Eigen::Isometry3d default_right_foot_, default_left_foot_;
+  Eigen::Isometry3d stance_right_, stance_left_;  // footholds before initialisation
   robot_model::ConfigVector q_meas_;
   int f_rwrist_, f_lwrist_;
 
@@ -230,6 +261,8 @@ class PivotController {
   double t_phase_ = 0.0;
   double vertical_offset_ = 0.0;
   double left_trim_ = 0.0;
+  bool box_measured_valid_ = false;
+  pivot_geometry::BoxPose3 box_measured_;
   Eigen::Vector2d load_feedforward_ = Eigen::Vector2d::Zero();
   double last_t_ = 0.0;
   double seq_t_ = 0.0;
@@ -237,7 +270,6 @@ class PivotController {
   int auto_step_after_ = -1;  // segment after which an automatic step ran
   int steps_done_ = 0;
   double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0;
-  Eigen::Vector2d box_at_last_step_ = Eigen::Vector2d::Zero();
   WholeBodyTargets targets_;
   Eigen::Isometry3d approach_r0_, approach_l0_;  // hand poses at the approach start
   Eigen::Isometry3d release_r0_, release_l0_;

@@ -51,6 +51,9 @@ struct LoopStatus {
   control::Vector6d wrench_right_avg = control::Vector6d::Zero();
   control::Vector6d wrench_left_avg = control::Vector6d::Zero();
   Eigen::Isometry3d base_estimate = Eigen::Isometry3d::Identity();
+  // The controller's footholds (PivotController::Stance): where a next plan starts from.
+  Eigen::Isometry3d right_sole = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d left_sole = Eigen::Isometry3d::Identity();
   int segment_count = 0;
   int vertex = -1;  // pivot_geometry::Vertex of the running primitive, -1 when resting
   ContactState contact = ContactState::kResting;
