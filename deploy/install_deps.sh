@@ -17,6 +17,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # plots, network namespaces, security certificates
   gnuplot-nox iproute2 openssl procps
+  # operator console: WebSocket/HTTP server (Boost.Beast) and the browser its test drives
+  libboost-dev chromium
 )
 
 missing=()
