@@ -61,10 +61,12 @@ std::size_t FirstCycleLength(const std::vector<pg::PivotStep>& items, int max_pr
 }
 
 Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& robot,
-                const pg::PlannerOptions& o, int max_primitives) {
+                const pg::PlannerOptions& o, int max_primitives, bool step_each) {
   if (!plan.ok) throw std::invalid_argument("MakeCycle: the plan is not ok: " + plan.reason);
   if (max_primitives < 1) throw std::invalid_argument("MakeCycle: max_primitives must be >= 1");
   const std::size_t n = FirstCycleLength(plan.steps, max_primitives);
+  int slice_primitives = 0;
+  for (std::size_t i = 0; i < n; ++i) slice_primitives += plan.steps[i].type == pg::StepType::kRotate;
   Cycle cycle;
   const Eigen::Vector2d body(o.robot_offset_x_m, o.robot_offset_y_m);
   Eigen::Vector2d r(robot.x, robot.y);
@@ -109,7 +111,10 @@ Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& 
     }
     const bool primitive_ends = s.type == pg::StepType::kIncline && i > 0 &&
                                 plan.steps[i - 1].type == pg::StepType::kRotate;
-    if (primitive_ends) emit_steps(p);
+    // Steps after the cycle's last primitive only (as Table 2 steps after its two primitives):
+    // mid-waddle the box yaw is halfway through its sway, and a step there would turn the robot
+    // towards a heading the next primitive takes back.
+    if (primitive_ends && (cycle.primitives == slice_primitives || step_each)) emit_steps(p);
   }
   cycle.predicted_final = p;
   cycle.robot_after = Stance{r.x(), r.y(), r_yaw};

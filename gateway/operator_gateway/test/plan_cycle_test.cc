@@ -116,3 +116,25 @@ TEST(PlanCycle, RefusesAPlanThatIsNotOk) {
   pg::Plan bad;
   EXPECT_THROW(og::MakeCycle(kBox, bad, og::Stance{}, Options()), std::invalid_argument);
 }
+
+TEST(PlanCycle, StepsOnlyAfterTheCyclesLastPrimitiveUnlessAskedForEach) {
+  // A turn in place: the first primitive sways the box more than half the yaw trigger.
+  const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.38, 0.0, 0.5236};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  auto last_rotate = [](const std::vector<pg::PivotStep>& items) {
+    int last = -1;
+    for (int i = 0; i < static_cast<int>(items.size()); ++i)
+      if (items[static_cast<std::size_t>(i)].type == pg::StepType::kRotate) last = i;
+    return last;
+  };
+  const og::Cycle end_only = og::MakeCycle(kBox, plan, og::Stance{}, Options());
+  const int lr = last_rotate(end_only.items);
+  for (int i = 0; i < lr; ++i) EXPECT_NE(end_only.items[static_cast<std::size_t>(i)].type, pg::StepType::kStep) << i;
+  const og::Cycle each = og::MakeCycle(kBox, plan, og::Stance{}, Options(), 2, /*step_each=*/true);
+  bool step_between = false;
+  for (int i = 0; i < last_rotate(each.items); ++i)
+    step_between = step_between || each.items[static_cast<std::size_t>(i)].type == pg::StepType::kStep;
+  EXPECT_TRUE(step_between);  // the planner's rule steps after the first sway
+  EXPECT_NEAR(end_only.predicted_final.yaw, each.predicted_final.yaw, 1e-12);
+}
