@@ -86,6 +86,14 @@
     <data_writer profile_name="pivot.event">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <!-- Keyed topics (one instance per goal id): Fast DDS's default of 10 instances
+             silently refuses the 11th goal of a long-lived writer or reader. Fast DDS needs
+             max_samples >= max_instances * max_samples_per_instance. -->
+        <resourceLimitsQos>
+          <max_samples>65536</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -96,6 +104,14 @@
     <data_reader profile_name="pivot.event">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <!-- Keyed topics (one instance per goal id): Fast DDS's default of 10 instances
+             silently refuses the 11th goal of a long-lived writer or reader. Fast DDS needs
+             max_samples >= max_instances * max_samples_per_instance. -->
+        <resourceLimitsQos>
+          <max_samples>65536</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -108,6 +124,14 @@
     <data_writer profile_name="pivot.latched">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- Keyed topics (one instance per goal id): Fast DDS's default of 10 instances
+             silently refuses the 11th goal of a long-lived writer or reader. Fast DDS needs
+             max_samples >= max_instances * max_samples_per_instance. -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -118,6 +142,14 @@
     <data_reader profile_name="pivot.latched">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- Keyed topics (one instance per goal id): Fast DDS's default of 10 instances
+             silently refuses the 11th goal of a long-lived writer or reader. Fast DDS needs
+             max_samples >= max_instances * max_samples_per_instance. -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
