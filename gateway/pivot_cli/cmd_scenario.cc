@@ -3,7 +3,9 @@
 // built — records every topic to DIR/run.mcap, sends the scene's plan, follows it to the end,
 // stops everything, scores the recording into DIR/summary.json (ground truth is read here, by
 // the scorer, never by the services) and exits 0 only if the scene's `expect:` bounds held.
+#include <netinet/in.h>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,14 +51,17 @@ std::string Num(double v) {
 // exactly. Until then the robot stands.
 constexpr double kPlanStartTime = 5.0;
 
+// Every process of a scene: its private domain and the profile given to `pivot`.
+void AddMeshArgs(int domain, const std::string& profile, pivot::launch::ProcessSpec* p) {
+  p->args.insert(p->args.end(), {"--domain", std::to_string(domain)});
+  if (!profile.empty()) p->args.insert(p->args.end(), {"--profile", profile});
+}
+
 pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, int domain,
                                        const std::string& bin_dir, const std::string& profile) {
   pivot::launch::LaunchSpec launch;
   launch.name = "scenario " + spec.name;
-  auto common = [&](pivot::launch::ProcessSpec* p) {
-    p->args.insert(p->args.end(), {"--domain", std::to_string(domain)});
-    if (!profile.empty()) p->args.insert(p->args.end(), {"--profile", profile});
-  };
+  auto common = [&](pivot::launch::ProcessSpec* p) { AddMeshArgs(domain, profile, p); };
   pivot::launch::ProcessSpec gw;
   gw.name = "hrp2_gateway";
   gw.command = "hrp2_gateway";
@@ -88,6 +93,49 @@ pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec
   return launch;
 }
 
+// A TCP port free on loopback now (the kernel's pick for port 0), for the console; 0 on failure.
+int FreeLoopbackPort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return 0;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  int port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  close(fd);
+  return port;
+}
+
+// --console: the operator console (live view in a browser or Foxglove) and the operator
+// gateway its goal fields talk to, when they are built. Neither is required by the scene.
+void AddConsole(const pivot::scenario::ScenarioSpec& spec, int domain, const std::string& bin_dir,
+                const std::string& profile, int port, pivot::launch::LaunchSpec* launch) {
+  auto common = [&](pivot::launch::ProcessSpec* p) {
+    AddMeshArgs(domain, profile, p);
+    p->required = false;
+  };
+  const auto& b = spec.box;
+  if (fs::exists(fs::path(bin_dir) / "operator_gateway")) {
+    pivot::launch::ProcessSpec gw;
+    gw.name = gw.command = "operator_gateway";
+    gw.args = {"--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]), "--box-mass", Num(b.mass),
+               "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
+               "--grasp-height", Num(spec.grasp.height), "--grasp-force", Num(spec.grasp.force)};
+    common(&gw);
+    launch->processes.push_back(gw);
+  }
+  if (fs::exists(fs::path(bin_dir) / "operator_console")) {
+    pivot::launch::ProcessSpec console;
+    console.name = console.command = "operator_console";
+    console.args = {"--port", std::to_string(port)};
+    common(&console);
+    launch->processes.push_back(console);
+  }
+}
+
 // What the run loop follows, filled by DDS callbacks.
 struct Progress {
   std::mutex mutex;
@@ -116,7 +164,7 @@ bool StatusFlowing(Progress& progress) {
 }
 
 int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
-                bool plots) {
+                bool plots, bool console) {
   pivot::scenario::ScenarioSpec spec;
   try {
     spec = pivot::scenario::LoadScenario(file);
@@ -193,7 +241,19 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   lo.bin_dir = pivot::launch::ExecutableDir();
   FILE* log = std::fopen(log_path.c_str(), "w");
   lo.out = log ? log : stderr;
-  const auto launch = ProcessesFor(spec, domain, lo.bin_dir, context.common.profile);
+  auto launch = ProcessesFor(spec, domain, lo.bin_dir, context.common.profile);
+  if (console) {
+    const int port = FreeLoopbackPort();
+    if (port == 0 || !fs::exists(fs::path(lo.bin_dir) / "operator_console")) {
+      std::printf("operator console: not available (%s)\n",
+                  port == 0 ? "no free loopback port" : "operator_console is not built");
+    } else {
+      AddConsole(spec, domain, lo.bin_dir, context.common.profile, port, &launch);
+      std::printf("operator console: http://127.0.0.1:%d/  (Foxglove: open connection ws://127.0.0.1:%d/)\n",
+                  port, port);
+    }
+    std::fflush(stdout);
+  }
   pivot::mesh::StopToken launch_stop;
   pivot::launch::LaunchSummary launch_summary;
   const auto wall0 = Clock::now();
@@ -347,8 +407,13 @@ void AddScenarioCommand(CLI::App& app, CliContext& context) {
   cmd->add_option("file", *file, "scenario file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", *out, "output folder (recording, summary.json, plots)")->required();
   cmd->add_flag("--no-plots", *no_plots, "skip the figures");
-  cmd->callback([&context, file, out, no_plots] {
-    context.run = [&context, file, out, no_plots] { return RunScenario(context, *file, *out, !*no_plots); };
+  auto console = std::make_shared<bool>(false);
+  cmd->add_flag("--console", *console, "also run the operator console (browser / Foxglove live view, on "
+                                        "loopback) and the operator gateway, and print the console's address");
+  cmd->callback([&context, file, out, no_plots, console] {
+    context.run = [&context, file, out, no_plots, console] {
+      return RunScenario(context, *file, *out, !*no_plots, *console);
+    };
   });
 }
 
