@@ -4,15 +4,13 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "format_reason.h"
+
 namespace pivot::operator_gateway {
 
 namespace {
 
-std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, a, b, c);
-  return buf;
-}
+using internal::Fmt;
 
 constexpr double kResetSettleSim = 0.25;   // s
 // ControlStatus.message of a controller held by COMMAND_HOLD (services/pivot_control).

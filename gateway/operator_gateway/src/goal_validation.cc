@@ -4,15 +4,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "format_reason.h"
+
 namespace pivot::operator_gateway {
 
 namespace {
 
-std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, a, b, c);
-  return buf;
-}
+using internal::Fmt;
 
 // The id as text a person can read in a reason (control characters shown as '?').
 std::string Printable(const std::string& id) {
