@@ -1,6 +1,11 @@
 # pivot_control: the algorithms of the 200 Hz pivoting control loop (paper §3-§5): force
 # averaging, impedance grasp (eqs. 1-2), static balance (eqs. 5-6), whole-body IK, resolved
 # momentum stepping, and the pivot state machine. Plain C++ on Eigen; no DDS types.
+# The controller's phase enum alone (header only), for processes that follow the controller.
+add_library(pivot_control_phase INTERFACE)
+target_include_directories(pivot_control_phase INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+
 add_library(pivot_control
   src/force_averager.cc
   src/impedance_grasp.cc
@@ -11,7 +16,7 @@ add_library(pivot_control
   src/pivot_controller.cc)
 target_include_directories(pivot_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(pivot_control PUBLIC pivot_robot_model pivot_pivot_geometry Eigen3::Eigen)
+target_link_libraries(pivot_control PUBLIC pivot_robot_model pivot_pivot_geometry Eigen3::Eigen pivot_control_phase)
 pivot_strict(pivot_control)
 
 pivot_test(control_force_impedance_test

@@ -22,20 +22,6 @@ bool Running(Phase p) {
          p == Phase::kStep || p == Phase::kRelease;
 }
 
-const char* PhaseText(Phase p) {
-  switch (p) {
-    case Phase::kIdle: return "idle";
-    case Phase::kApproach: return "approach";
-    case Phase::kGrasp: return "grasp";
-    case Phase::kManipulate: return "manipulate";
-    case Phase::kStep: return "step";
-    case Phase::kRelease: return "release";
-    case Phase::kDone: return "done";
-    case Phase::kFault: return "fault";
-  }
-  return "?";
-}
-
 }  // namespace
 
 bool ExecutiveOptions::IsValid(std::string* why) const {
@@ -206,7 +192,7 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
   }
   if (have_status_ && Running(status_.phase) && status_.plan_id != plan_id_) {
     Abort("the controller is busy with another plan ('" + status_.plan_id + "', " +
-              PhaseText(status_.phase) + ")",
+              pivot::control::PhaseName(status_.phase) + ")",
           false, out);
     return;
   }

@@ -54,18 +54,7 @@ std::optional<std::string> GoalTracker::Accept(const std::string& id,
   std::optional<std::string> preempted;
   if (active_) {
     preempted = active_;
-    const GoalUpdate* prev = Last(*active_);
-    GoalUpdate c;
-    c.goal_id = *active_;
-    c.status = GoalStatus::kCanceled;
-    // The API's reason is for REJECTED/ABORTED only ("empty otherwise").
-    c.box = box;
-    if (prev) {
-      c.steps_done = prev->steps_done;
-      c.steps_planned = prev->steps_planned;
-    }
-    active_.reset();
-    Emit(std::move(c), out);
+    CancelActive(box, out);
   }
   GoalUpdate a;
   a.goal_id = id;
@@ -80,11 +69,17 @@ std::optional<std::string> GoalTracker::Accept(const std::string& id,
 bool GoalTracker::Cancel(const std::string& id, const std::string& reason,
                          const pivot_geometry::FloorPose& box, std::vector<GoalUpdate>* out) {
   if (!active_ || *active_ != id) return false;
-  const GoalUpdate* prev = Last(id);
-  GoalUpdate c;
-  c.goal_id = id;
-  c.status = GoalStatus::kCanceled;
   (void)reason;  // logged by the caller; the API's reason field stays empty for CANCELED
+  CancelActive(box, out);
+  return true;
+}
+
+void GoalTracker::CancelActive(const pivot_geometry::FloorPose& box, std::vector<GoalUpdate>* out) {
+  const GoalUpdate* prev = Last(*active_);
+  GoalUpdate c;
+  c.goal_id = *active_;
+  c.status = GoalStatus::kCanceled;
+  // The API's reason is for REJECTED/ABORTED only ("empty otherwise").
   c.box = box;
   if (prev) {
     c.steps_done = prev->steps_done;
@@ -92,7 +87,6 @@ bool GoalTracker::Cancel(const std::string& id, const std::string& reason,
   }
   active_.reset();
   Emit(std::move(c), out);
-  return true;
 }
 
 void GoalTracker::Executing(std::uint32_t steps_done, std::uint32_t steps_planned,

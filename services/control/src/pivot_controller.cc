@@ -32,20 +32,6 @@ double StanceHeading(const Eigen::Isometry3d& right, const Eigen::Isometry3d& le
 
 }  // namespace
 
-const char* PhaseName(Phase p) {
-  switch (p) {
-    case Phase::kIdle: return "idle";
-    case Phase::kApproach: return "approach";
-    case Phase::kGrasp: return "grasp";
-    case Phase::kManipulate: return "manipulate";
-    case Phase::kStep: return "step";
-    case Phase::kRelease: return "release";
-    case Phase::kDone: return "done";
-    case Phase::kFault: return "fault";
-  }
-  return "?";
-}
-
 bool ControllerOptions::IsValid(std::string* why) const {
   std::ostringstream err;
   std::string sub;

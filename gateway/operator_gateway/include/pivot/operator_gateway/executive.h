@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "pivot/control/phase.h"
 #include "pivot/operator_gateway/goal_tracker.h"
 #include "pivot/operator_gateway/goal_validation.h"
 #include "pivot/operator_gateway/plan_cycle.h"
@@ -32,7 +33,7 @@
 namespace pivot::operator_gateway {
 
 // Controller phases (idl/control.idl ControlPhase, same order).
-enum class Phase { kIdle, kApproach, kGrasp, kManipulate, kStep, kRelease, kDone, kFault };
+using Phase = pivot::control::Phase;  // the controller's phases (ControlStatus.phase)
 
 // What the executive reads of one ControlStatus.
 struct ControlSnapshot {

@@ -68,6 +68,8 @@ class GoalTracker {
 
  private:
   void Emit(GoalUpdate u, std::vector<GoalUpdate>* out);
+  // The running goal -> CANCELED (keeping its step counts); no goal runs afterwards.
+  void CancelActive(const pivot_geometry::FloorPose& box, std::vector<GoalUpdate>* out);
   std::map<std::string, GoalUpdate> last_;
   std::optional<std::string> active_;
 };

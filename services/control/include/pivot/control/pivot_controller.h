@@ -31,6 +31,7 @@
 #include "pivot/control/force_averager.h"
 #include "pivot/control/impedance_grasp.h"
 #include "pivot/control/momentum_stepper.h"
+#include "pivot/control/phase.h"
 #include "pivot/control/static_balance.h"
 #include "pivot/control/support_polygon.h"
 #include "pivot/control/whole_body_ik.h"
@@ -38,9 +39,6 @@
 #include "pivot/robot_model/kinematics.h"
 
 namespace pivot::control {
-
-enum class Phase { kIdle, kApproach, kGrasp, kManipulate, kStep, kRelease, kDone, kFault };
-const char* PhaseName(Phase p);
 
 struct ControllerOptions {
   ImpedanceOptions impedance;    // right hand, eqs. (1)-(2)
