@@ -7,7 +7,8 @@ target_link_libraries(pivot_control_loop PUBLIC pivot_control pivot_robot_backen
 pivot_strict(pivot_control_loop)
 
 add_executable(closed_loop_run tools/closed_loop_run.cc)
-target_link_libraries(closed_loop_run PRIVATE pivot_control_loop pivot_sim_bullet CLI11::CLI11)
+# pivot_operator (DDS-free) for --goal: the operator gateway's own cycle slicing.
+target_link_libraries(closed_loop_run PRIVATE pivot_control_loop pivot_sim_bullet pivot_operator CLI11::CLI11)
 pivot_strict(closed_loop_run)
 
 # Own executable: counts global operator new calls (pivot_allocation_counter).

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "pivot/control_loop/control_loop.h"
+#include "pivot/operator_gateway/plan_cycle.h"
 #include "pivot/pivot_geometry/pivot_planner.h"
 #include "pivot/robot_model/model.h"
 #include "pivot/sim/bullet_backend.h"
@@ -79,26 +80,16 @@ int main(int argc, char** argv) {
   namespace pg = pivot::pivot_geometry;
   const auto& bs = bullet.box.size;
   pg::BoxGeometry box(bs[0], bs[1], bs[2]);
-  // First cycle of a plan: items up to the second primitive's incline back, then the steps.
-  auto first_cycle = [](const std::vector<pg::PivotStep>& all) {
-    std::vector<pg::PivotStep> out;
-    int rotations = 0;
-    bool closed = false;  // the second primitive's incline back is in
-    for (const pg::PivotStep& it : all) {
-      if (closed && it.type != pg::StepType::kStep) break;
-      out.push_back(it);
-      if (it.type == pg::StepType::kRotate) ++rotations;
-      if (rotations == 2 && it.type == pg::StepType::kIncline) closed = true;
-    }
-    return out;
-  };
   auto plan_goal = [&](const pg::FloorPose& from, std::vector<pg::PivotStep>* out) {
     const pg::Plan plan = pg::PlanPivotSequence(box, from, {goal[0], goal[1], goal[2]});
     if (!plan.ok) {
       std::printf("planner: %s\n", plan.reason.c_str());
       return false;
     }
-    *out = first_cycle(plan.steps);
+    // One cycle at a time, sliced as the operator gateway slices it.
+    out->assign(plan.steps.begin(),
+                plan.steps.begin() + static_cast<std::ptrdiff_t>(
+                                         pivot::operator_gateway::FirstCycleLength(plan.steps)));
     std::printf("plan: %d primitives %d steps in full; cycle of %zu items\n", plan.summary.primitives,
                 plan.summary.robot_steps, out->size());
     return true;
