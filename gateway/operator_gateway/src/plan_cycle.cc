@@ -80,23 +80,8 @@ Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& 
     const Eigen::Vector2d r1 = Eigen::Vector2d(b.x, b.y) + Rot(yaw1, body);
     const double turned = std::abs(dyaw_box);
     if ((r1 - r).norm() <= o.step_trigger_distance_m && turned <= o.step_trigger_yaw_rad) return;
-    const double dyaw = yaw1 - r_yaw;
-    const Eigen::Vector2d d_local = Rot(-r_yaw, r1 - r);
-    const int k = std::max({1, static_cast<int>(std::ceil(std::abs(d_local.x()) / o.max_step_length_m)),
-                            static_cast<int>(std::ceil(std::abs(d_local.y()) / o.max_step_length_m)),
-                            static_cast<int>(std::ceil(std::abs(dyaw) / o.max_step_turn_rad))});
-    Eigen::Vector2d prev = r;
-    double prev_yaw = r_yaw;
-    for (int j = 1; j <= k; ++j) {
-      const double f = static_cast<double>(j) / k;
-      const Eigen::Vector2d pos = r + f * (r1 - r);
-      const double yaw = r_yaw + f * dyaw;
-      const Eigen::Vector2d d = Rot(-prev_yaw, pos - prev);
-      cycle.items.push_back(pg::PivotStep::RobotStep(d.x(), o.step_duration_s, d.y(), yaw - prev_yaw));
-      ++cycle.robot_steps;
-      prev = pos;
-      prev_yaw = yaw;
-    }
+    cycle.robot_steps +=
+        pg::AppendRobotSteps({r.x(), r.y(), r_yaw}, {r1.x(), r1.y(), yaw1}, o, &cycle.items);
     r = r1;
     r_yaw = yaw1;
   };

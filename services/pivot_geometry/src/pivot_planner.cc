@@ -242,24 +242,8 @@ std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
     P2 stance;
     stance.c = box_now.c;
     stance.yaw = yaw1;
-    const Eigen::Vector2d r0 = robot_pos, r1 = BodyPoint(stance, robot_body);
-    const double dyaw = yaw1 - robot_yaw;
-    const Eigen::Vector2d d_local = Rot(-robot_yaw, r1 - r0);
-    const int n = std::max(
-        {1, static_cast<int>(std::ceil(std::abs(d_local.x()) / o.max_step_length_m)),
-         static_cast<int>(std::ceil(std::abs(d_local.y()) / o.max_step_length_m)),
-         static_cast<int>(std::ceil(std::abs(dyaw) / o.max_step_turn_rad))});
-    Eigen::Vector2d prev_pos = r0;
-    double prev_yaw = robot_yaw;
-    for (int j = 1; j <= n; ++j) {
-      const double f = static_cast<double>(j) / n;
-      const Eigen::Vector2d pos = r0 + f * (r1 - r0);
-      const double yaw = robot_yaw + f * dyaw;
-      const Eigen::Vector2d d = Rot(-prev_yaw, pos - prev_pos);
-      steps.push_back(PivotStep::RobotStep(d.x(), o.step_duration_s, d.y(), yaw - prev_yaw));
-      prev_pos = pos;
-      prev_yaw = yaw;
-    }
+    const Eigen::Vector2d r1 = BodyPoint(stance, robot_body);
+    AppendRobotSteps({robot_pos.x(), robot_pos.y(), robot_yaw}, {r1.x(), r1.y(), yaw1}, o, &steps);
     robot_pos = r1;
     robot_yaw = yaw1;
   };
@@ -336,6 +320,29 @@ bool PlannerOptions::IsValid(std::string* why) const {
   if (max_iterations < 1 || max_iterations > 100000)
     return fail("max_iterations must be in [1, 100000]");
   return true;
+}
+
+int AppendRobotSteps(const FloorPose& from, const FloorPose& to, const PlannerOptions& o,
+                     std::vector<PivotStep>* out) {
+  const Eigen::Vector2d r0(from.x, from.y), r1(to.x, to.y);
+  const double dyaw = to.yaw - from.yaw;
+  const Eigen::Vector2d d_local = Rot(-from.yaw, r1 - r0);
+  const int n = std::max(
+      {1, static_cast<int>(std::ceil(std::abs(d_local.x()) / o.max_step_length_m)),
+       static_cast<int>(std::ceil(std::abs(d_local.y()) / o.max_step_length_m)),
+       static_cast<int>(std::ceil(std::abs(dyaw) / o.max_step_turn_rad))});
+  Eigen::Vector2d prev_pos = r0;
+  double prev_yaw = from.yaw;
+  for (int j = 1; j <= n; ++j) {
+    const double f = static_cast<double>(j) / n;
+    const Eigen::Vector2d pos = r0 + f * (r1 - r0);
+    const double yaw = from.yaw + f * dyaw;
+    const Eigen::Vector2d d = Rot(-prev_yaw, pos - prev_pos);
+    out->push_back(PivotStep::RobotStep(d.x(), o.step_duration_s, d.y(), yaw - prev_yaw));
+    prev_pos = pos;
+    prev_yaw = yaw;
+  }
+  return n;
 }
 
 Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const FloorPose& target,

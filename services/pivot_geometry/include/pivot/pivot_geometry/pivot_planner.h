@@ -108,6 +108,13 @@ struct Plan {
   PlanSummary summary;
 };
 
+// Appends the step items that take the robot's mid-feet stance from `from` to `to` (world frame,
+// yaw = heading), split evenly into as few items as keep each within max_step_length_m (forward
+// and lateral) and max_step_turn_rad; each item is expressed in the heading frame at its start.
+// Returns the number appended (at least 1).
+int AppendRobotSteps(const FloorPose& from, const FloorPose& to, const PlannerOptions& options,
+                     std::vector<PivotStep>* out);
+
 // Plans a pivot sequence for `box` resting at `initial` to rest at `target` (world frame).
 // Never throws for bad inputs: returns ok = false with status and reason.
 Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const FloorPose& target,
