@@ -1,5 +1,5 @@
 # pivot_sim_bullet: the Bullet (float64) implementation of pivot::sim::RobotBackend.
-add_library(pivot_sim_bullet STATIC src/bullet_backend.cc src/urdf_tree.cc)
+add_library(pivot_sim_bullet STATIC src/bullet_backend.cc src/servo_constraint.cc src/urdf_tree.cc)
 target_include_directories(pivot_sim_bullet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(pivot_sim_bullet PUBLIC pivot_robot_backend

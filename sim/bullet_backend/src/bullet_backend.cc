@@ -4,7 +4,6 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
-#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <cmath>
@@ -14,6 +13,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "servo_constraint.h"
 #include "urdf_tree.h"
 
 #ifndef PIVOT_SOURCE_DIR
@@ -155,7 +155,7 @@ struct BulletBackend::Impl {
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  // [body], may be null
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;         // [joint]
+  std::vector<std::unique_ptr<internal::ServoConstraint>> motors;      // [joint]
   std::array<double, kNumJoints> effort{}, kp{}, kd{};
   std::array<bool, kNumJoints> use_motor{};
   std::unique_ptr<btCollisionObject> floor;
@@ -289,7 +289,12 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
   world->setGravity(btVector3(0, 0, -o.gravity));
   btContactSolverInfo& si = world->getSolverInfo();
   si.m_numIterations = o.solver_iterations;
-  si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_USE_WARMSTARTING;
+  // Articulated warm starting: servo rows and multibody contacts start each step from 0.85 of
+  // the last step's impulse. A servo holding a limb against gravity needs nearly the same
+  // impulse every step; from zero, 15-30 iterations left the pad friction rows unconverged and
+  // the box crept in the grasp by an amount that jumped with the iteration count.
+  si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_USE_WARMSTARTING |
+                     SOLVER_USE_ARTICULATED_WARMSTARTING;
   si.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
   si.m_timeStep = dt;
   world->getDispatchInfo().m_deterministicOverlappingPairs = true;
@@ -509,9 +514,8 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
   motors.resize(kNumJoints);
   for (int j = 0; j < kNumJoints; ++j) {
     if (!use_motor[j]) continue;
-    auto m = std::make_unique<btMultiBodyJointMotor>(mb.get(), joint_link[j], 0.0, effort[j] * dt);
-    m->setPositionTarget(o.initial_q[j], o.servo_position_gain);
-    m->setVelocityTarget(0.0, 1.0);
+    auto m = std::make_unique<internal::ServoConstraint>(mb.get(), joint_link[j], effort[j] * dt);
+    m->SetTarget(o.initial_q[j], o.servo_position_gain, 0.0, 1.0);
     world->addMultiBodyConstraint(m.get());
     motors[j] = std::move(m);
   }
@@ -540,8 +544,7 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
     const double ref = ref_prev[j] + alpha * (target[j] - ref_prev[j]);
     const double vff = (target[j] - ref_prev[j]) * inv_period;
     if (use_motor[j]) {
-      motors[j]->setPositionTarget(ref, o.servo_position_gain);
-      motors[j]->setVelocityTarget(vff, 1.0);
+      motors[j]->SetTarget(ref, o.servo_position_gain, vff, 1.0);
     } else {
       const int l = joint_link[j];
       double tau = kp[j] * (ref - mb->getJointPos(l)) + kd[j] * (vff - mb->getJointVel(l));
@@ -554,7 +557,7 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
   ++physics_steps;
 
   for (int j = 0; j < kNumJoints; ++j) {
-    if (use_motor[j]) acc_tau[j] += motors[j]->getAppliedImpulse(0) / dt;
+    if (use_motor[j]) acc_tau[j] += motors[j]->applied_impulse() / dt;
   }
 
   // Contact wrenches on the robot from the solver's impulses of this step.

@@ -87,11 +87,13 @@ struct BulletOptions {
   double physics_dt = 0.001;  // s; kControlPeriod must be an integer multiple of it
   double gravity = 9.81;      // m/s^2, along -z
 
-  // Sequential-impulse iterations per physics step. Most of a step is the per-row setup (one
-  // articulated-body pass per constraint row: 30 servos + 3 per contact point), not the
-  // iterations; 15 keeps servos and contacts converged well inside the test tolerances
-  // (10 doubles the standing ZMP error to ~5 mm; 20 costs ~8 % more for 2.7 mm).
-  int solver_iterations = 15;
+  // Sequential-impulse iterations per physics step (with articulated warm starting, see
+  // bullet_backend.cc). About half of a step is the per-row setup (one articulated-body pass
+  // per constraint row: 30 servos + 3 per contact point), the rest the iterations. On the paper
+  // scene the box's final x against the 60-iteration answer is off by 7 / 3.4 / 0.6 / -1.9 mm
+  // at 10 / 15 / 20 / 30 iterations; 20 is inside 1 mm of converged and keeps the backend
+  // alone above RTF 5.
+  int solver_iterations = 20;
 
   enum class ServoMode { kHybrid, kMotor };
   ServoMode servo_mode = ServoMode::kMotor;
