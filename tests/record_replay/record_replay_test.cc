@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -102,6 +103,15 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
   const auto replay = RunCommand({"pivot", "--domain", "31", "replay", first, "--wait", "30"}, {}, 120s);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   std::printf("%s", replay.output.substr(replay.output.find("replayed")).c_str());
+  // Messages due while the machine did not run the replayer's real-time thread (runnable,
+  // SCHED_FIFO, yet kept off the CPU by the kernel or the hypervisor: on the 2-core CI VM a
+  // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load).
+  // The replayer detects them from its own clock reads; nothing else may be late.
+  const auto stalls_at = replay.output.find(" message(s) late by machine stalls");
+  ASSERT_NE(stalls_at, std::string::npos) << replay.output;
+  const auto stalls_from = replay.output.rfind(' ', stalls_at - 1) + 1;
+  const uint64_t stalled = std::stoull(replay.output.substr(stalls_from, stalls_at - stalls_from));
+  size_t late_messages = 0, replayed_messages = 0;
   std::this_thread::sleep_for(500ms);
   recorder.Signal(SIGINT);
   ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();
@@ -125,9 +135,11 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
     for (size_t i = 0; i < ra.payload.size(); ++i) {
       const auto it = index_in_b.find(WithoutPadding(ra.payload[i]));
       ASSERT_NE(it, index_in_b.end()) << topic << " message " << i << " missing from the replay";
-      // The replay schedules by the first recording's log times and its writes are stamped
-      // (publish time) when they happen: publish time minus scheduled time, less its median
-      // (the replay's start), is the replay's timing error.
+      // The replay schedules by the first recording's log times (reception clock of the
+      // first recorder) and stamps each write's publish time right before the write call:
+      // publish time minus scheduled time, less its median (the replay's start), is the
+      // replay's timing error. What the write call and delivery then take is DDS's, not the
+      // schedule's (the replayer reports its write-call durations apart).
       offset_us.push_back((static_cast<double>(rb.publish_time[it->second]) -
                            static_cast<double>(ra.log_time[i])) / 1000.0);
     }
@@ -139,10 +151,17 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
     const double max = pivot::mesh::Percentile(timing_error_us, 100);
     std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us\n",
                 topic.c_str(), ra.payload.size(), p50, p99, max);
-    // 9 in 10 messages within 1 ms is asserted; the tail (p99, max) is printed: on a loaded
-    // 2-core machine a write can wait behind a preempted DDS thread for a few milliseconds.
-    EXPECT_LT(pivot::mesh::Percentile(timing_error_us, 90), 1000.0) << topic;
+    // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
+    if (stalled == 0) {
+      EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
+    }
+    late_messages += static_cast<size_t>(
+        std::count_if(timing_error_us.begin(), timing_error_us.end(), [](double e) { return e >= 1000.0; }));
+    replayed_messages += timing_error_us.size();
   }
+  // ... but those a machine stall delayed, which must stay rare.
+  EXPECT_LE(late_messages, stalled) << "messages more than 1 ms off schedule, not explained by stalls";
+  EXPECT_LE(stalled, std::max<uint64_t>(3, replayed_messages / 100)) << "machine stalls";
 }
 
 TEST(RecordReplay, RecordingsOpenInReadersThisProjectDidNotWrite) {

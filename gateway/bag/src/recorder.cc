@@ -2,11 +2,18 @@
 
 #include <spdlog/spdlog.h>
 
+#include <fastdds/dds/core/status/BaseStatus.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
+
 #include "pivot/bag/raw_types.h"
 #include "pivot/mesh/profiles.h"
 
 namespace pivot::bag {
 namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::types::ReturnCode_t;
 
 // Topic slots are reserved up front so DDS callbacks can index them while new topics are
 // being added by Poll() without the vector ever reallocating under them.
@@ -22,6 +29,127 @@ std::string PartName(const std::string& output, size_t part) {
 }
 
 }  // namespace
+
+// Replaces the mesh RawReader's listener on a recorder reader: it takes samples itself so
+// that it sees each one's writer GUID and RTPS sequence number, which the mesh callback does
+// not pass on and which the loss accounting (recorder.h) needs.
+//
+// Lifetime: DDS may run a callback that fetched this listener just before it was detached,
+// so listeners are never freed (a few hundred bytes per recorded topic); Detach() makes
+// any later callback a no-op under `gate_`.
+class Recorder::TopicListener : public dds::DataReaderListener {
+ public:
+  TopicListener(Recorder* recorder, uint16_t index, std::string topic)
+      : recorder_(recorder), index_(index), topic_(std::move(topic)) {}
+
+  void Detach() {
+    std::lock_guard<std::mutex> lock(gate_);
+    recorder_ = nullptr;
+  }
+
+  /// Writers matched before this listener was attached.
+  void SeedMatched(dds::DataReader* reader) {
+    std::vector<dds::InstanceHandle_t> handles;
+    if (reader->get_matched_publications(handles) != ReturnCode_t::RETCODE_OK) return;
+    std::lock_guard<std::mutex> lock(gate_);
+    for (const auto& h : handles) writers_.emplace(rtps::iHandle2GUID(h), WriterState{});
+    UpdateLocked();
+  }
+
+  void on_data_available(dds::DataReader* reader) override {
+    std::lock_guard<std::mutex> lock(gate_);
+    if (recorder_ == nullptr) return;
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      Track(info);
+      if (!info.valid_data) continue;
+      const int64_t source_ns = static_cast<int64_t>(info.source_timestamp.seconds()) * 1000000000LL +
+                                info.source_timestamp.nanosec();
+      recorder_->Enqueue(index_, source_ns, sample_.bytes);
+    }
+    UpdateLocked();
+  }
+
+  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& status) override {
+    std::lock_guard<std::mutex> lock(gate_);
+    if (recorder_ == nullptr || status.total_count_change <= 0) return;
+    dds_reported_ += static_cast<uint64_t>(status.total_count_change);
+    UpdateLocked();
+    spdlog::info("{}: DDS reports {} sample(s) lost (total {}; lost {}, late join {})", topic_,
+                  status.total_count_change, dds_reported_, charged_lost_, charged_late_join_);
+  }
+
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
+    std::lock_guard<std::mutex> lock(gate_);
+    if (status.current_count_change > 0) {
+      writers_.emplace(rtps::iHandle2GUID(status.last_publication_handle), WriterState{});
+      UpdateLocked();
+    }
+  }
+
+ private:
+  struct WriterState {
+    bool has_data = false;
+    uint64_t first = 0, last = 0;  // RTPS sequence numbers of received samples
+  };
+
+  // Dispose/unregister samples carry sequence numbers too, so they are tracked like data.
+  void Track(const dds::SampleInfo& info) {
+    const auto& id = info.sample_identity;
+    if (id.sequence_number() == rtps::SequenceNumber_t::unknown() ||
+        id.writer_guid() == rtps::c_Guid_Unknown) {
+      return;
+    }
+    const uint64_t seq = id.sequence_number().to64long();
+    WriterState& w = writers_[id.writer_guid()];
+    if (!w.has_data) {
+      w.has_data = true;
+      w.first = w.last = seq;
+      return;
+    }
+    if (seq > w.last + 1) {
+      gaps_ += seq - w.last - 1;
+      spdlog::warn("{}: {} sample(s) of one writer missing from the recording (sequence {} after {})",
+                   topic_, seq - w.last - 1, seq, w.last);
+    }
+    if (seq > w.last) w.last = seq;
+  }
+
+  // lost = holes + DDS-reported losses that no writer's pre-recording samples can explain.
+  // While a matched writer has not delivered anything, how many of its samples preceded the
+  // match is unknown, so DDS-reported losses stay unattributed (late_join) until it does.
+  void UpdateLocked() {
+    uint64_t before_first = 0;
+    bool all_known = true;
+    for (const auto& [guid, w] : writers_) {
+      if (!w.has_data) {
+        all_known = false;
+        continue;
+      }
+      before_first += w.first - 1;
+    }
+    uint64_t lost = gaps_;
+    if (all_known && dds_reported_ > before_first + gaps_) lost += dds_reported_ - before_first - gaps_;
+    const uint64_t late_join = dds_reported_ > lost ? dds_reported_ - lost : 0;
+    if (recorder_ != nullptr) {
+      auto& c = recorder_->counters_;
+      c.lost.fetch_add(lost - charged_lost_);  // unsigned wrap-around subtracts
+      c.late_join.fetch_add(late_join - charged_late_join_);
+    }
+    charged_lost_ = lost;
+    charged_late_join_ = late_join;
+  }
+
+  std::mutex gate_;
+  Recorder* recorder_;
+  const uint16_t index_;
+  const std::string topic_;
+  pivot::mesh::RawSample sample_;
+  std::map<rtps::GUID_t, WriterState> writers_;
+  uint64_t gaps_ = 0;
+  uint64_t dds_reported_ = 0;
+  uint64_t charged_lost_ = 0, charged_late_join_ = 0;
+};
 
 bool RecorderOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& m) {
@@ -78,34 +206,35 @@ void Recorder::Poll() {
       index = static_cast<uint16_t>(topics_.size() - 1);
     }
     subscribed_.insert(info.name);
-    // The recording of a topic starts with its first received sample: gaps DDS reports
-    // before that are samples written before the reader matched, not losses.
-    auto started = std::make_shared<std::atomic<bool>>(false);
-    pivot::mesh::ReaderEvents events;
-    events.on_sample_lost = [this, started](int n) {
-      if (started->load()) counters_.lost += static_cast<uint64_t>(n);
-    };
-    node_.CreateRawReader(
+    // Samples that arrive before the listener below takes over go through the mesh
+    // callback; they are recorded the same way, only without sequence tracking.
+    auto& reader = node_.CreateRawReader(
         info.name, RawTypeFor(*type), pivot::mesh::profile::kRecord,
-        [this, index, started](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta& meta) {
-          started->store(true);
-          const auto log_time = static_cast<uint64_t>(pivot::mesh::WallClockNs());
-          {
-            std::lock_guard<std::mutex> lock(queue_mutex_);
-            if (stopping_) return;  // after the end of the recording window
-            ++counters_.received;
-            if (queue_.size() >= options_.queue_capacity) {
-              ++counters_.dropped;
-              return;
-            }
-            queue_.push_back(Pending{index, log_time,
-                                     static_cast<uint64_t>(meta.source_timestamp_ns), sample.bytes});
-          }
-          queue_cv_.notify_one();
-        },
-        events);
+        [this, index](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta& meta) {
+          Enqueue(index, meta.source_timestamp_ns, sample.bytes);
+        });
+    auto* listener = new TopicListener(this, index, info.name);
+    reader.dds()->set_listener(listener, dds::StatusMask::all());
+    listener->SeedMatched(reader.dds());
+    listeners_.emplace_back(&reader, listener);
     spdlog::info("recording {} [{}]", info.name, info.type_name);
   }
+}
+
+void Recorder::Enqueue(uint16_t topic_index, int64_t source_timestamp_ns,
+                       const std::vector<uint8_t>& bytes) {
+  const auto log_time = static_cast<uint64_t>(pivot::mesh::WallClockNs());
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (stopping_) return;  // after the end of the recording window
+    ++counters_.received;
+    if (queue_.size() >= options_.queue_capacity) {
+      ++counters_.dropped;
+      return;
+    }
+    queue_.push_back(Pending{topic_index, log_time, static_cast<uint64_t>(source_timestamp_ns), bytes});
+  }
+  queue_cv_.notify_one();
 }
 
 void Recorder::OpenFile() {
@@ -172,6 +301,10 @@ void Recorder::Stop() {
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     stopping_ = true;
+  }
+  for (auto& [reader, listener] : listeners_) {
+    reader->dds()->set_listener(nullptr);
+    listener->Detach();
   }
   queue_cv_.notify_all();
   if (thread_.joinable()) thread_.join();

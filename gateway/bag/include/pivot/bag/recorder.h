@@ -2,8 +2,18 @@
 // Records DDS traffic to MCAP (DESIGN §8). Topics are found through discovery; each matching
 // topic of a project type gets a raw reader (reliable, deep history) whose DDS callback only
 // copies the CDR bytes into a queue; a writer thread apart from the DDS threads drains the
-// queue into pivot_mcap. Nothing is dropped silently: DDS-reported losses and queue
-// overflows are counted and reported.
+// queue into pivot_mcap. Nothing is dropped silently: queue overflows and samples missing
+// from a writer's recorded stream are counted and reported.
+//
+// What counts as lost. Fast DDS 2.9 reports through SAMPLE_LOST, for a VOLATILE reader that
+// joins a running writer, every sample that writer published before the match (its docs:
+// "for VOLATILE late-joiner DataReaders, all previous samples to the matching are considered
+// lost"; the count arrives with the first HEARTBEAT of each writer, which may come after
+// samples of other writers on the same topic were already recorded). Those samples were
+// never part of the recording, so the recorder tracks the RTPS sequence number of each
+// writer's samples: `lost` = holes in a writer's sequence after its first recorded sample,
+// plus any DDS-reported loss that cannot be a sample published before a writer's first
+// recorded one; the rest of the DDS-reported count is `late_join`.
 
 #include <atomic>
 #include <condition_variable>
@@ -50,7 +60,13 @@ struct RecorderCounters {
   std::atomic<uint64_t> received{0};  ///< samples handed over by DDS
   std::atomic<uint64_t> written{0};   ///< messages in the MCAP file(s)
   std::atomic<uint64_t> dropped{0};   ///< queue overflow: received but not written
-  std::atomic<uint64_t> lost{0};      ///< DDS reported them lost before reception
+  /// Samples a writer published after its first recorded sample that never arrived:
+  /// sequence holes, and DDS-reported losses no late join explains. Never decreases once
+  /// every matched writer has delivered a sample; may settle while a writer has not yet.
+  std::atomic<uint64_t> lost{0};
+  /// DDS-reported losses of samples published before the writer's first recorded one
+  /// (a volatile reader joining a running writer); not part of the recording, not lost.
+  std::atomic<uint64_t> late_join{0};
 };
 
 class Recorder {
@@ -85,7 +101,9 @@ class Recorder {
     std::string schema_text;
     uint16_t channel = 0;  // in the current file
   };
+  class TopicListener;  // DDS listener of one topic's reader (recorder.cc)
   bool Matches(const std::string& topic) const;
+  void Enqueue(uint16_t topic_index, int64_t source_timestamp_ns, const std::vector<uint8_t>& bytes);
   void WriterLoop();
   void OpenFile();  // writer thread only
   void WriteOne(Pending& p);
@@ -100,6 +118,9 @@ class Recorder {
   std::vector<TopicState> topics_;
   std::set<std::string> subscribed_;
   std::set<std::string> warned_;
+  // Owned for the whole process (see TopicListener): a DDS callback may still be in flight
+  // when the recorder goes away, and then finds the listener detached instead of freed.
+  std::vector<std::pair<pivot::mesh::RawReader*, TopicListener*>> listeners_;
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

@@ -27,6 +27,9 @@ struct ReplayOptions {
   int min_readers = 1;
   /// Run the publishing thread SCHED_FIFO (needs CAP_SYS_NICE, e.g. root) so that timing
   /// holds to well under a millisecond on a busy machine; falls back with a warning.
+  /// Messages are read ahead by the calling thread; the publishing thread sleeps (absolute
+  /// CLOCK_MONOTONIC deadline) until ~300 us before each one, spins to the due time, stamps
+  /// the publish time (source timestamp) and writes.
   bool realtime_priority = true;
   bool IsValid(std::string* why) const;
 };
@@ -34,9 +37,19 @@ struct ReplayOptions {
 struct ReplaySummary {
   uint64_t published = 0;
   uint64_t loops = 0;
-  double lateness_p50_us = 0;   ///< write time minus scheduled time
+  /// Publish time (stamped right before the write) minus scheduled time.
+  double lateness_p50_us = 0;
   double lateness_p99_us = 0;
   double lateness_max_us = 0;
+  /// Duration of the write calls (Fast DDS: serialization, history, hand-off to transports).
+  double write_p99_us = 0;
+  double write_max_us = 0;
+  uint64_t write_errors = 0;  ///< writes Fast DDS refused
+  /// Messages late because the real-time publishing thread, runnable, was not run across
+  /// their due time (the kernel or the hypervisor kept the CPU: seen here for up to ~7 ms
+  /// on a loaded 2-core VM). Only counted with real-time priority.
+  uint64_t stalled = 0;
+  double stall_max_us = 0;
   std::vector<std::string> topics;
   std::vector<std::string> unmatched_topics;  ///< no reader matched before the start
 };
