@@ -56,6 +56,10 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(force_loss_time, "force_loss_time");
   pos(balance_fault_time, "balance_fault_time");
   pos(release_duration, "release_duration");
+  pos(rest_load_fraction, "rest_load_fraction");
+  pos(rest_load_time_constant, "rest_load_time_constant");
+  pos(rest_settle_time, "rest_settle_time");
+  pos(max_rest_wait, "max_rest_wait");
   pos(step_trigger_distance, "step_trigger_distance");
   if (!(follow_distance > 0.0 && follow_distance <= 1.0))
     err << "ControllerOptions.follow_distance must be in (0, 1] m (is " << follow_distance << "); ";
@@ -250,6 +254,7 @@ void PivotController::Reset() {
   step_segment_ = auto_step_after_ = -1;
   steps_done_ = 0;
   settled_ = force_low_ = balance_bad_ = 0.0;
+  rest_time_ = rest_wait_ = rest_load_ = 0.0;
   vertical_offset_ = 0.0;
   left_trim_ = 0.0;
   load_feedforward_.setZero();
@@ -429,6 +434,13 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       ComputeStaticBalancePoint(meas_.com, model_.total_mass(), hands, 2, o.gravity);
   const double vertical_load = finite ? hands[0].force.z() + hands[1].force.z() : 0.0;
   double vertical_load_desired = 0.0;
+  // Resting: the plan has the box flat here and the floor, not the hands, carries it. The load
+  // is low-passed first: held in compliant pads, a box put down bounces on the floor at ~8 Hz
+  // and the (20-sample averaged) load swings from -4 N to the full weight within 0.1 s.
+  if (finite) rest_load_ += (vertical_load - rest_load_) * std::min(1.0, dt / o.rest_load_time_constant);
+  const bool box_resting =
+      finite && has_plan_ && DesiredVerticalLoad(seq_t_) <= 0.0 &&
+      std::abs(rest_load_) <= o.rest_load_fraction * o.box_mass * o.gravity;
 
   if (phase_ != Phase::kFault) {
     t_phase_ += dt;
@@ -528,10 +540,16 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           break;
         }
         if (!stepping && seq_t_ >= trajectory_.duration() - 1e-9) {
-          phase_ = Phase::kRelease;
-          t_phase_ = 0.0;
-          release_r0_ = targets_.right_hand;
-          release_l0_ = targets_.left_hand;
+          rest_wait_ += dt;
+          rest_time_ = box_resting ? rest_time_ + dt : 0.0;
+          if (rest_time_ >= o.rest_settle_time || rest_wait_ >= o.max_rest_wait) {
+            if (rest_time_ < o.rest_settle_time)
+              message_ = "released with the box not resting (hands still carry its weight)";
+            phase_ = Phase::kRelease;
+            t_phase_ = 0.0;
+            release_r0_ = targets_.right_hand;
+            release_l0_ = targets_.left_hand;
+          }
         }
         break;
       }
@@ -610,7 +628,11 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     // Up axis from the pads' orientation (x along the box's vertical edges), heading from the
     // line between them. (The plan's tilt instead gave 1-4 cm larger errors in Bullet: the
     // box does not sit in the hands exactly as planned, and the pads see how it does.)
-    const Eigen::Vector3d z = (pad_r.linear().col(0) + pad_l.linear().col(0)).normalized();
+    // While the box rests flat on the floor it is level whatever the pads say: a tilt the pads
+    // show then is the box turned in the grasp (about the line between the pads), and levelling
+    // puts the box origin back under the grasp instead of up to 4 cm away (0.62 m x 4 deg).
+    const Eigen::Vector3d z = box_resting ? Eigen::Vector3d::UnitZ().eval()
+                                          : (pad_r.linear().col(0) + pad_l.linear().col(0)).normalized();
     const Eigen::Vector3d d = pad_l.translation() - pad_r.translation();
     const Eigen::Vector3d y = (d - d.dot(z) * z).normalized();
     box_measured_.rotation.col(0) = y.cross(z);

@@ -1,5 +1,6 @@
 // PivotController closed loop on a kinematic plant: perfect position servos, spring pads on a box
 // that follows the plan (paper Table 2 + one 50 mm step pair).
+#include <string>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -32,6 +33,8 @@ struct RunStats {
   Phase final_phase = Phase::kIdle;
   Eigen::Vector3d rf0, lf0, rf1, lf1;
   bool joints_in_limits = true;
+  double t_last_step = -1.0, t_release = -1.0;  // [s] last tick in kStep, first in kRelease
+  std::string release_message;
 };
 
 struct Scene {
@@ -107,7 +110,12 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
       // p_s error once the balance loop has had a moment after the grasp (0.5 s).
       if (out.sequence_time > 0.5) r.max_ps_error = std::max(r.max_ps_error, (out.p_s - out.p_s_desired).norm());
     }
+    if (out.phase == Phase::kRelease && r.t_release < 0.0) {
+      r.t_release = i * 0.005;
+      r.release_message = out.message;
+    }
     if (out.phase == Phase::kStep) {
+      r.t_last_step = i * 0.005;
       r.max_hand_error_step = std::max({r.max_hand_error_step, out.right_hand_error, out.left_hand_error});
       r.min_com_margin_step = std::min(r.min_com_margin_step, out.com_margin);
     }
@@ -152,6 +160,23 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.05, 1e-3);
   EXPECT_TRUE(r.joints_in_limits);
   EXPECT_LT(r.max_odometry_error, 5e-4);  // leg odometry vs the plant's true base
+}
+
+TEST(PivotController, ReleasesOnlyOnceTheFloorCarriesTheBox) {
+  // The kinematic plant's hands carry a prescribed load to the end. 10 N is above the rest
+  // tolerance (0.15 x 3 kg x g = 4.4 N): the hands hold for max_rest_wait, then let go and say
+  // the box was not resting. 2 N is within it: they let go once the low-passed load has stayed
+  // there for rest_settle_time.
+  const ControllerOptions o;
+  const RunStats held = RunPaperScene(0.38, 10.0);
+  ASSERT_EQ(held.final_phase, Phase::kDone);
+  EXPECT_NEAR(held.t_release - held.t_last_step, o.max_rest_wait, 0.011);
+  EXPECT_NE(held.release_message.find("not resting"), std::string::npos) << held.release_message;
+  const RunStats rested = RunPaperScene(0.38, 2.0);
+  ASSERT_EQ(rested.final_phase, Phase::kDone);
+  EXPECT_LT(rested.t_release - rested.t_last_step, o.rest_settle_time + 0.1);
+  EXPECT_GE(rested.t_release - rested.t_last_step, o.rest_settle_time);
+  EXPECT_EQ(rested.release_message.find("not resting"), std::string::npos) << rested.release_message;
 }
 
 TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {

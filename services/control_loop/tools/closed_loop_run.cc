@@ -169,6 +169,7 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d pl = bx.inverse() * to_iso(sim.FramePose(f_lpad)).translation();
       const Eigen::Vector3d tru_r = to_iso(sim.FramePose(f_rpad)).translation();
       const Eigen::Vector3d tru_l = to_iso(sim.FramePose(f_lpad)).translation();
+      std::printf("      target R %7.4f %7.4f %7.4f\n", o.right_hand_target.x(), o.right_hand_target.y(), o.right_hand_target.z());
       std::printf("      true pad - target: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f\n",
                   tru_r.x() - o.right_hand_target.x(), tru_r.y() - o.right_hand_target.y(), tru_r.z() - o.right_hand_target.z(),
                   tru_l.x() - o.left_hand_target.x(), tru_l.y() - o.left_hand_target.y(), tru_l.z() - o.left_hand_target.z());
@@ -180,8 +181,10 @@ int main(int argc, char** argv) {
     }
     if (o.phase == pivot::control::Phase::kDone) {
       const pg::FloorPose m = o.box_measured.Floor();
-      std::printf("cycle %d done t %.2f: box measured %.4f %.4f %.2fdeg (valid %d) truth %.4f %.4f %.2fdeg\n",
-                  cycle, sample.stamp, m.x, m.y, m.yaw * 180 / M_PI, o.box_measured_valid,
+      const Eigen::Matrix3d Rm = o.box_measured.rotation;
+      std::printf("cycle %d done t %.2f: box measured %.4f %.4f %.2fdeg tilt %.2fdeg (valid %d) truth %.4f %.4f %.2fdeg\n",
+                  cycle, sample.stamp, m.x, m.y, m.yaw * 180 / M_PI,
+                  std::acos(std::clamp(Rm(2, 2), -1.0, 1.0)) * 180 / M_PI, o.box_measured_valid,
                   truth.box.position.x, truth.box.position.y,
                   pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI);
       std::printf("      base estimate %.4f %.4f %.2fdeg truth %.4f %.4f %.2fdeg; feet target R %.4f %.4f L %.4f %.4f\n",

@@ -88,6 +88,17 @@ struct ControllerOptions {
   double force_loss_time = 0.25;       // ... for this long during manipulation: fault [s]
   double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
   double release_duration = 1.0;       // [s]
+  // Rest check before release. Pads are compliant and the box can lag behind (or turn in) the
+  // hands, so at the end of the last primitive it may still stand on an edge while the plan has
+  // it flat; released there it falls back, and the pose the pads measured is wrong by
+  // centimetres. So the hands hold at the end of the sequence (the vertical load regulation
+  // keeps lowering them towards zero load) until the measured vertical hand load stays within
+  // rest_load_fraction of the box weight for rest_settle_time, or max_rest_wait has passed.
+  // The same test tells the box-pose measurement that the box is level (see ControllerOutputs).
+  double rest_load_fraction = 0.15;    // of box_mass * gravity, on the low-passed load
+  double rest_load_time_constant = 0.15;  // [s] of that low-pass
+  double rest_settle_time = 0.2;       // [s]
+  double max_rest_wait = 2.0;          // [s]; then release anyway (the message says so)
   // Paper §3 rule, made independent of where a plan began: after a primitive that leaves the
   // box resting (unless the next sequence item is an explicit step), the robot follows the box.
   // Its wanted stance: mid-feet follow_distance behind the box footprint centre along the
@@ -268,6 +279,8 @@ class PivotController {
   int auto_step_after_ = -1;  // segment after which an automatic step ran
   int steps_done_ = 0;
   double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0;
+  double rest_time_ = 0.0, rest_wait_ = 0.0;  // rest check at the end of the sequence
+  double rest_load_ = 0.0;                     // low-passed vertical hand load [N]
   WholeBodyTargets targets_;
   Eigen::Isometry3d approach_r0_, approach_l0_;  // hand poses at the approach start
   Eigen::Isometry3d release_r0_, release_l0_;
