@@ -111,6 +111,7 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
   ASSERT_NE(stalls_at, std::string::npos) << replay.output;
   const auto stalls_from = replay.output.rfind(' ', stalls_at - 1) + 1;
   const uint64_t stalled = std::stoull(replay.output.substr(stalls_from, stalls_at - stalls_from));
+  std::printf("%lu message(s) late by machine stalls\n", static_cast<unsigned long>(stalled));
   size_t late_messages = 0, replayed_messages = 0;
   std::this_thread::sleep_for(500ms);
   recorder.Signal(SIGINT);

@@ -130,6 +130,8 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
   constexpr auto kMaxSpin = std::chrono::microseconds(4000);
   // Successive clock reads of the spin loop are < 1 us apart while the thread runs.
   constexpr auto kStallGap = std::chrono::microseconds(200);
+  // A stalled message is counted when the stall made it this late (a margin under 1 ms).
+  constexpr double kStallLateUs = 900.0;
   bool fifo = false;
   if (realtime) {
     sched_param param{};
@@ -198,8 +200,9 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       ++out->write_errors;
     }
     const auto end = Clock::now();
-    out->lateness.Add(std::chrono::duration<double, std::micro>(start - due).count());
-    if (stalled) ++out->stalled;
+    const double lateness_us = std::chrono::duration<double, std::micro>(start - due).count();
+    out->lateness.Add(lateness_us);
+    if (stalled && lateness_us >= kStallLateUs) ++out->stalled;
     out->write_time.Add(std::chrono::duration<double, std::micro>(end - start).count());
     ++out->published;
     position->store(item->log_time, std::memory_order_relaxed);

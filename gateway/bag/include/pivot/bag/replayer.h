@@ -45,9 +45,10 @@ struct ReplaySummary {
   double write_p99_us = 0;
   double write_max_us = 0;
   uint64_t write_errors = 0;  ///< writes Fast DDS refused
-  /// Messages late because the real-time publishing thread, runnable, was not run across
-  /// their due time (the kernel or the hypervisor kept the CPU: seen here for up to ~7 ms
-  /// on a loaded 2-core VM). Only counted with real-time priority.
+  /// Messages 0.9 ms or more late because the real-time publishing thread, runnable, was not
+  /// run across their due time (the kernel or the hypervisor kept the CPU: seen here for up
+  /// to ~7 ms on a loaded 2-core VM). Only counted with real-time priority.
+  /// `stall_max_us` is the longest stall seen, whether it delayed a message or not.
   uint64_t stalled = 0;
   double stall_max_us = 0;
   std::vector<std::string> topics;
