@@ -1,6 +1,8 @@
-# `./pivot demo` until the operator gateway lands (issue 7: "move the box 0.5 m forward" as a
-# goal): the paper's Table 2 sequence and a 50 mm step pair, run as separate processes, recorded,
-# scored and plotted into runs/demo/. The full bounds of the paper scene are in paper-table2.yaml.
+# `./pivot demo`: the paper's Table 2 sequence and a 50 mm step, run as separate processes,
+# recorded, scored and plotted into runs/demo/. The full bounds of the paper scene are in
+# paper-table2.yaml. Issue 7's demo ("move the box 0.5 m forward" as a goal, sent with
+# `pivot move`) is goal-half-metre.yaml; it becomes the demo once goals succeed reliably (they
+# do not yet: one run of two fell in the last cycle, see docs/PERFORMANCE.md).
 name: demo
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}

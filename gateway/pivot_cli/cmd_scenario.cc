@@ -1,11 +1,16 @@
 // `pivot scenario FILE.yaml --out DIR` (DESIGN §7): runs a whole scene as separate processes on
 // a private domain — hrp2_gateway (Bullet, lockstep), pivot_control, pivot_estimator when
-// built — records every topic to DIR/run.mcap, sends the scene's plan, follows it to the end,
+// built — records every topic to DIR/run.mcap, sends the scene's plan (a `sequence:` scene) or
+// runs `pivot move` for each of its goals in turn (a `goals:` scene, with operator_gateway in
+// the mesh), follows it to the end,
 // stops everything, scores the recording into DIR/summary.json (ground truth is read here, by
 // the scorer, never by the services) and exits 0 only if the scene's `expect:` bounds held.
 #include <netinet/in.h>
 #include <spdlog/spdlog.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -109,29 +114,39 @@ int FreeLoopbackPort() {
   return port;
 }
 
+// The operator gateway with the scene's box; required by a `goals:` scene, optional with the
+// console. Added once.
+void AddOperatorGateway(const pivot::scenario::ScenarioSpec& spec, int domain, const std::string& profile,
+                        bool required, pivot::launch::LaunchSpec* launch) {
+  for (auto& p : launch->processes) {
+    if (p.name == "operator_gateway") {
+      p.required = p.required || required;
+      return;
+    }
+  }
+  const auto& b = spec.box;
+  pivot::launch::ProcessSpec gw;
+  gw.name = gw.command = "operator_gateway";
+  gw.args = {"--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]), "--box-mass", Num(b.mass),
+             "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
+             "--grasp-height", Num(spec.grasp.height), "--grasp-force", Num(spec.grasp.force)};
+  AddMeshArgs(domain, profile, &gw);
+  gw.required = required;
+  launch->processes.push_back(gw);
+}
+
 // --console: the operator console (live view in a browser or Foxglove) and the operator
 // gateway its goal fields talk to, when they are built. Neither is required by the scene.
 void AddConsole(const pivot::scenario::ScenarioSpec& spec, int domain, const std::string& bin_dir,
                 const std::string& profile, int port, pivot::launch::LaunchSpec* launch) {
-  auto common = [&](pivot::launch::ProcessSpec* p) {
-    AddMeshArgs(domain, profile, p);
-    p->required = false;
-  };
-  const auto& b = spec.box;
-  if (fs::exists(fs::path(bin_dir) / "operator_gateway")) {
-    pivot::launch::ProcessSpec gw;
-    gw.name = gw.command = "operator_gateway";
-    gw.args = {"--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]), "--box-mass", Num(b.mass),
-               "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
-               "--grasp-height", Num(spec.grasp.height), "--grasp-force", Num(spec.grasp.force)};
-    common(&gw);
-    launch->processes.push_back(gw);
-  }
+  if (fs::exists(fs::path(bin_dir) / "operator_gateway"))
+    AddOperatorGateway(spec, domain, profile, /*required=*/false, launch);
   if (fs::exists(fs::path(bin_dir) / "operator_console")) {
     pivot::launch::ProcessSpec console;
     console.name = console.command = "operator_console";
     console.args = {"--port", std::to_string(port)};
-    common(&console);
+    AddMeshArgs(domain, profile, &console);
+    console.required = false;
     launch->processes.push_back(console);
   }
 }
@@ -158,6 +173,40 @@ bool RecorderReady(pivot::bag::Recorder& recorder) {
   return recorder.counters().received.load() >= 20;
 }
 
+// One `pivot move` of a goal scene, as a child process that shares this terminal (its progress
+// bar is the scene's progress while it runs).
+struct MoveChild {
+  pid_t pid = -1;
+  int exit_code = -1;
+
+  bool Start(const std::vector<std::string>& argv) {
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    return posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) == 0;
+  }
+  // True once it has exited (exit_code set: its status, or 128 + signal).
+  bool Done() {
+    if (pid <= 0) return true;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != pid) return false;
+    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    pid = -1;
+    return true;
+  }
+  // Ctrl-C semantics: `pivot move` cancels its goal on SIGINT and exits.
+  void Interrupt() {
+    if (pid <= 0) return;
+    kill(pid, SIGINT);
+    for (int i = 0; i < 100 && !Done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+      pid = -1;
+    }
+  }
+};
+
 bool StatusFlowing(Progress& progress) {
   std::lock_guard<std::mutex> lock(progress.mutex);
   return progress.have_status;
@@ -170,13 +219,6 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     spec = pivot::scenario::LoadScenario(file);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
-  if (spec.has_goals) {
-    std::fprintf(stderr,
-                 "%s: `goals:` scenes need the operator gateway (operator_gateway), which this "
-                 "build does not have yet; use `sequence:`\n",
-                 file.c_str());
     return 2;
   }
   std::error_code ec;
@@ -242,6 +284,14 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   FILE* log = std::fopen(log_path.c_str(), "w");
   lo.out = log ? log : stderr;
   auto launch = ProcessesFor(spec, domain, lo.bin_dir, context.common.profile);
+  if (spec.has_goals) {
+    if (!fs::exists(fs::path(lo.bin_dir) / "operator_gateway") || !fs::exists(fs::path(lo.bin_dir) / "pivot")) {
+      std::fprintf(stderr, "%s: a `goals:` scene needs operator_gateway and pivot in %s\n", file.c_str(),
+                   lo.bin_dir.c_str());
+      return 2;
+    }
+    AddOperatorGateway(spec, domain, context.common.profile, /*required=*/true, &launch);
+  }
   if (console) {
     const int port = FreeLoopbackPort();
     if (port == 0 || !fs::exists(fs::path(lo.bin_dir) / "operator_console")) {
@@ -266,6 +316,19 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   // The plan goes out once the controller's plan reader is there (latched: a late match still
   // gets it) and the recorder has the controller's topics.
   const std::string plan_id = spec.name + "-plan";
+  // Goal scenes: goal i goes out with `pivot move` once goal i-1 has ended.
+  std::vector<std::string> goal_ids;
+  std::vector<int> goal_exits;
+  MoveChild move;
+  auto move_argv = [&](size_t i) {
+    const auto& g = spec.goals[i];
+    std::vector<std::string> argv = {(fs::path(lo.bin_dir) / "pivot").string(), "--domain", std::to_string(domain)};
+    if (!context.common.profile.empty()) argv.insert(argv.end(), {"--profile", context.common.profile});
+    argv.insert(argv.end(), {"move", Num(g.target[0]), Num(g.target[1]), Num(g.target[2]), "--tolerance",
+                             Num(g.position_tolerance), "--yaw-tolerance", Num(g.yaw_tolerance), "--id",
+                             goal_ids[i], "--answer-timeout", "60"});
+    return argv;
+  };
   bool sent = false, ended = false;
   std::string end_reason;
   double end_at = -1.0;  // sim time at which to stop (a little after the end, to see the hold)
@@ -278,7 +341,39 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       break;
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-    if (!sent && plan_writer.MatchedReaders() > 0 && RecorderReady(recorder) && StatusFlowing(progress)) {
+    if (spec.has_goals && sent && end_reason.empty() && move.Done()) {
+      goal_exits.push_back(move.exit_code);
+      if (goal_exits.size() < spec.goals.size()) {
+        goal_ids.push_back(spec.name + "-goal-" + std::to_string(goal_ids.size() + 1));
+        std::printf("goal %zu of %zu: pivot move %s %s %s\n", goal_ids.size(), spec.goals.size(),
+                    Num(spec.goals[goal_ids.size() - 1].target[0]).c_str(),
+                    Num(spec.goals[goal_ids.size() - 1].target[1]).c_str(),
+                    Num(spec.goals[goal_ids.size() - 1].target[2]).c_str());
+        std::fflush(stdout);
+        if (!move.Start(move_argv(goal_ids.size() - 1))) {
+          end_reason = "cannot start pivot move";
+          break;
+        }
+      } else {
+        int ok_count = 0;
+        for (int c : goal_exits) ok_count += c == 0;
+        end_reason = "goals done: " + std::to_string(ok_count) + " of " + std::to_string(goal_exits.size()) +
+                     " succeeded";
+      }
+    }
+    if (spec.has_goals && !sent && RecorderReady(recorder) && StatusFlowing(progress)) {
+      goal_ids.push_back(spec.name + "-goal-1");
+      std::printf("goal 1 of %zu: pivot move %s %s %s\n", spec.goals.size(), Num(spec.goals[0].target[0]).c_str(),
+                  Num(spec.goals[0].target[1]).c_str(), Num(spec.goals[0].target[2]).c_str());
+      std::fflush(stdout);
+      if (!move.Start(move_argv(0))) {
+        end_reason = "cannot start pivot move";
+        break;
+      }
+      sent = true;
+    }
+    if (!spec.has_goals && !sent && plan_writer.MatchedReaders() > 0 && RecorderReady(recorder) &&
+        StatusFlowing(progress)) {
       // Items go through unchanged (an unknown vertex or a NaN angle included): refusing a
       // bad plan is the controller's job, and a scene may test it.
       ctl::PivotPlan plan;
@@ -311,7 +406,15 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       fell = progress.fell;
       t_sim = progress.truth_stamp;
     }
-    if (end_at < 0.0) {
+    if (end_at < 0.0 && spec.has_goals) {
+      // Faults and aborts end a goal, not the scene: the gateway reports them on goal_state.
+      if (!end_reason.empty() && goal_exits.size() == spec.goals.size()) {
+        end_at = t_sim + 0.5;
+      } else if (fell) {
+        end_reason = "the robot fell";
+        end_at = t_sim + 0.5;
+      }
+    } else if (end_at < 0.0) {
       if (have_result && !accepted) {
         end_reason = "plan refused: " + reason;
         end_at = t_sim + 1.0;
@@ -335,7 +438,9 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       end_reason = "the launch ended: " + launch_summary.reason + " (see " + log_path + ")";
       ended = true;
     }
-    if (Clock::now() - last_print > std::chrono::seconds(1) || ended) {
+    // While `pivot move` runs, its progress bar is the scene's.
+    const bool move_running = spec.has_goals && move.pid > 0;
+    if (!move_running && (Clock::now() - last_print > std::chrono::seconds(1) || ended)) {
       last_print = Clock::now();
       const char* phase_names[] = {"idle", "approach", "grasp", "manipulate", "step", "release", "done", "fault"};
       std::printf("%s t %6.2f s  %-10s  primitive %2d/%-2d  Fr %5.1f N  Fl %5.1f N  steps %d  rtf %.2f%s",
@@ -346,6 +451,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       std::fflush(stdout);
     }
   }
+  move.Interrupt();  // a goal still running at the time limit or on Ctrl-C is cancelled
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
   if (tty) std::printf("\n");
   std::printf("scene ended: %s\n", end_reason.c_str());
@@ -369,6 +475,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     pivot::scenario::RunInfo run;
     run.wall_time_s = wall_time;
     run.out_dir = out_dir;
+    run.goal_ids = goal_ids;
     summary = pivot::scenario::ComputeSummary(spec, recorder.Files().empty() ? mcap : recorder.Files().front(), run);
     summary["end_reason"] = end_reason;
     summary["domain"] = domain;
