@@ -106,9 +106,10 @@ int main(int argc, char** argv) {
   }
   recorder.Stop();
   const double span = std::chrono::duration<double>(last - first).count();
-  std::printf("recorded: received %lu written %lu dropped %lu lost %lu of %d sent; %.0f msg/s over %.2f s\n",
+  std::printf("recorded: received %lu written %lu dropped %lu lost %lu (late join %lu) of %d sent; %.0f msg/s over %.2f s\n",
               static_cast<unsigned long>(counters.received.load()), static_cast<unsigned long>(counters.written.load()),
-              static_cast<unsigned long>(counters.dropped.load()), static_cast<unsigned long>(counters.lost.load()), count,
+              static_cast<unsigned long>(counters.dropped.load()), static_cast<unsigned long>(counters.lost.load()),
+              static_cast<unsigned long>(counters.late_join.load()), count,
               span > 0 ? static_cast<double>(counters.written.load()) / span : 0.0, span);
   return counters.written.load() == static_cast<uint64_t>(count) ? 0 : 1;
 }

@@ -3,7 +3,10 @@
 #include <pthread.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
+#include <dirent.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -52,6 +55,7 @@ class Ring {
   }
   void Pop() { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
   std::atomic<bool> loaded{false};  // the loader pushed its last item
+  std::atomic<bool> abort{false};   // the loader failed: stop without sending the rest
 
  private:
   std::vector<Item> slots_;
@@ -87,11 +91,11 @@ class Histogram {
 };
 
 // Sleeps until `t` on CLOCK_MONOTONIC with an absolute deadline (no drift from computing a
-// relative interval late), in slices so a stop request is seen within 50 ms.
-void SleepUntil(Clock::time_point t, const pivot::mesh::StopToken& stop) {
+// relative interval late), in slices so a stop request or an abort is seen within 50 ms.
+void SleepUntil(Clock::time_point t, const pivot::mesh::StopToken& stop, const std::atomic<bool>& abort) {
   for (;;) {
     const auto now = Clock::now();
-    if (now >= t || stop.stop_requested()) return;
+    if (now >= t || stop.stop_requested() || abort.load(std::memory_order_relaxed)) return;
     const auto target = std::min(t, now + std::chrono::milliseconds(50));
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(target.time_since_epoch()).count();
     timespec ts{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
@@ -120,7 +124,7 @@ struct PublisherResult {
 
 // The publishing thread: waits for each item's due time, stamps it and writes it.
 void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
-             std::atomic<uint64_t>* position, PublisherResult* out) {
+             std::atomic<uint64_t>* position, PublisherResult* out, std::atomic<bool>* ready) {
   // Wake-up latency decides the timing. On this project's 2-core VM a SCHED_FIFO thread
   // woken from clock_nanosleep is usually on time but now and then 1-5 ms late, so the
   // thread sleeps until `spin` before each message and spins on the clock from there: 2 ms
@@ -142,10 +146,11 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       spdlog::warn("no real-time priority for replay (needs CAP_SYS_NICE); timing may jitter");
     }
   }
+  ready->store(true);
   Clock::time_point t0 = Clock::now();
   Clock::time_point stall_begin{}, stall_end{};  // the last stall seen
   for (;;) {
-    if (stop.stop_requested()) break;
+    if (stop.stop_requested() || ring.abort.load(std::memory_order_acquire)) break;
     Item* item = ring.Front();
     if (item == nullptr) {
       if (ring.loaded.load(std::memory_order_acquire) && ring.Front() == nullptr) break;
@@ -167,13 +172,13 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       out->stall_max_us = std::max(out->stall_max_us, std::chrono::duration<double, std::micro>(to - from).count());
     };
     if (Clock::now() < wake) {
-      SleepUntil(wake, stop);
+      SleepUntil(wake, stop, ring.abort);
       const auto woke = Clock::now();
       const auto overshoot = std::chrono::duration_cast<std::chrono::microseconds>(woke - wake);
       if (overshoot > spin / 2 && spin < kMaxSpin) spin = std::min(kMaxSpin, 2 * overshoot);
       note_stall(wake, woke);
     }
-    if (stop.stop_requested()) break;
+    if (stop.stop_requested() || ring.abort.load(std::memory_order_relaxed)) break;
     for (auto previous = Clock::now();;) {
       const auto now = Clock::now();
       note_stall(previous, now);
@@ -209,6 +214,58 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
     ring.Pop();
   }
 }
+
+// Raises the process's other threads (Fast DDS's receive, event and transport threads) to
+// SCHED_FIFO below the publisher while it runs, and restores them after. The publisher's
+// write takes the DDS writer's lock, which those threads hold briefly while they handle
+// acknowledgments and heartbeats; at SCHED_OTHER on a loaded machine one of them can be
+// preempted holding it for tens of milliseconds (seen: a write blocked 21 ms, the messages
+// after it late), a priority inversion only their priority fixes. The calling thread (the
+// loader) is left alone.
+class DdsThreadsPriority {
+ public:
+  DdsThreadsPriority(pid_t keep, int priority) : keep_(keep) {
+    DIR* dir = opendir("/proc/self/task");
+    if (dir == nullptr) return;
+    while (dirent* e = readdir(dir)) {
+      if (e->d_name[0] == '.') continue;
+      const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+      if (tid <= 0 || tid == keep_) continue;
+      if (sched_getscheduler(tid) != SCHED_OTHER) {  // already real-time (the publisher): leave it
+        untouched_.push_back(tid);
+        continue;
+      }
+      sched_param param{};
+      param.sched_priority = priority;
+      sched_setscheduler(tid, SCHED_FIFO, &param);
+    }
+    closedir(dir);
+  }
+  ~DdsThreadsPriority() {
+    // Threads the raised ones created meanwhile inherited SCHED_FIFO: back to normal too.
+    DIR* dir = opendir("/proc/self/task");
+    if (dir == nullptr) return;
+    while (dirent* e = readdir(dir)) {
+      if (e->d_name[0] == '.') continue;
+      const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+      if (tid <= 0 || tid == keep_) continue;
+      if (std::find(untouched_.begin(), untouched_.end(), tid) != untouched_.end()) continue;
+      sched_param current{};
+      if (sched_getscheduler(tid) != SCHED_FIFO || sched_getparam(tid, &current) != 0) continue;
+      if (current.sched_priority != kPriority) continue;
+      sched_param normal{};
+      sched_setscheduler(tid, SCHED_OTHER, &normal);
+    }
+    closedir(dir);
+  }
+  static constexpr int kPriority = 10;
+  DdsThreadsPriority(const DdsThreadsPriority&) = delete;
+  DdsThreadsPriority& operator=(const DdsThreadsPriority&) = delete;
+
+ private:
+  pid_t keep_;
+  std::vector<pid_t> untouched_;
+};
 
 }  // namespace
 
@@ -294,10 +351,17 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
   auto result = std::make_unique<PublisherResult>();
   std::atomic<uint64_t> position{begin};
   std::atomic<bool> publisher_done{false};
+  std::atomic<bool> publisher_ready{false};
   std::thread publisher([&] {
-    Publish(ring, options.realtime_priority, stop, &position, result.get());
+    Publish(ring, options.realtime_priority, stop, &position, result.get(), &publisher_ready);
     publisher_done.store(true);
   });
+  std::unique_ptr<DdsThreadsPriority> dds_priority;
+  if (options.realtime_priority) {
+    while (!publisher_ready.load()) std::this_thread::yield();  // its own policy is set first
+    dds_priority = std::make_unique<DdsThreadsPriority>(static_cast<pid_t>(syscall(SYS_gettid)),
+                                                        DdsThreadsPriority::kPriority);
+  }
   auto last_progress = Clock::now();
   auto report = [&] {
     if (progress && Clock::now() - last_progress > std::chrono::seconds(1)) {
@@ -337,8 +401,10 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
       if (pass_start) break;
     } while (options.loop && !stop.stop_requested() && !publisher_done.load());
   } catch (...) {
+    ring.abort.store(true, std::memory_order_release);
     ring.loaded.store(true, std::memory_order_release);
     publisher.join();
+    dds_priority.reset();
     throw;
   }
   ring.loaded.store(true, std::memory_order_release);
@@ -347,6 +413,7 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   publisher.join();
+  dds_priority.reset();
 
   for (const auto& [id, out] : writers) out.writer->WaitForAcknowledgments(std::chrono::seconds(5));
   if (result->write_errors > 0) {
