@@ -2,6 +2,9 @@
 pivot_test(scenario_test SOURCES scenario_test.cc LIBS pivot_test_support nlohmann_json::nlohmann_json
   LABELS multiprocess TIMEOUT 900)
 add_dependencies(scenario_test pivot hrp2_gateway pivot_control_service)
+if(TARGET operator_gateway)
+  add_dependencies(scenario_test operator_gateway)
+endif()
 set_tests_properties(scenario_test PROPERTIES RUN_SERIAL TRUE)
 if(TARGET pivot_estimator)
   add_dependencies(scenario_test pivot_estimator)

@@ -72,7 +72,8 @@ void ExpectDesignFields(const json& s) {
 }
 
 // The paper's scene end to end. Asserted here: what the pipeline and the controller achieve
-// today (see the issue notes for the bounds still missed: lateral slip, p_s excursions).
+// today (see the issue notes for the bound still missed: p_s excursions when the box lifts onto
+// its vertex or lands).
 TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
   const SceneRun r = RunScene("paper-table2", 40);
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;  // 2 = could not run/score
@@ -89,9 +90,8 @@ TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
   const json& disp = At(s, "box.displacement");
   const json& err = At(s, "box.error_vs_plan");
   EXPECT_GE(disp[0].get<double>(), 0.06);
-  // The issue's bound on x is 10 mm; the run lands 14.5 mm beyond the plan (see the issue note),
-  // so 20 mm is asserted here to catch regressions until it is met.
-  EXPECT_LE(std::abs(err[0].get<double>()), 0.02);
+  // The issue's bound on x: 10 mm (the run lands ~4 mm beyond the plan).
+  EXPECT_LE(std::abs(err[0].get<double>()), 0.01);
   EXPECT_LE(std::abs(err[1].get<double>()), 0.01);
   EXPECT_LE(std::abs(At(s, "box.final")[2].get<double>()), M_PI / 180.0);
   for (const char* hand : {"right", "left"}) {
@@ -126,6 +126,23 @@ TEST(ScenarioTest, MalformedPlansAreRefusedWithAReasonAndTheRobotHolds) {
     EXPECT_EQ(At(r.summary, "fell"), false) << c.scene;
     EXPECT_EQ(At(r.summary, "control.final_phase"), "IDLE") << c.scene;
   }
+}
+
+// A goal scene with bad input: `pivot move` sends a goal whose target is not a number; the
+// operator gateway answers REJECTED with a reason and nothing moves. The scene's `expect:`
+// bounds say so (exit 0).
+TEST(ScenarioTest, GoalSceneWithABadGoalIsRejectedAndNothingMoves) {
+  const SceneRun r = RunScene("bad-goal-nan", 44);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  ExpectDesignFields(r.summary);
+  const json& goals = At(r.summary, "goals");
+  ASSERT_TRUE(goals.is_array() && goals.size() == 1) << goals;
+  EXPECT_EQ(goals[0]["status"], "REJECTED");
+  EXPECT_NE(goals[0]["reason"].get<std::string>().find("not a finite number"), std::string::npos) << goals[0];
+  EXPECT_EQ(At(r.summary, "fell"), false);
+  EXPECT_EQ(At(r.summary, "control.final_phase"), "IDLE");
+  EXPECT_NE(r.output.find("pivot move"), std::string::npos) << r.output;
 }
 
 }  // namespace
