@@ -11,7 +11,8 @@
 // period (a real sensor's anti-alias filter does the same) and the sample is taken at its end.
 //
 // Servos: HRP-2 joints are stiff position servos; two implementations (ServoMode):
-//  - motor (default, kMotor): Bullet's btMultiBodyJointMotor, an implicit velocity constraint
+//  - motor (default, kMotor): an implicit velocity constraint per joint (ServoConstraint, the
+//    law of Bullet's btMultiBodyJointMotor as a one-body row, see src/servo_constraint.h)
 //    v* = v_ff + gain (q_ref - q) / dt whose impulse is bounded by the URDF effort limit * dt.
 //    Stable at any stiffness, which the legs need: in stance an ankle holds up the whole 58 kg
 //    inverted pendulum (far more than m g h ~ 400 N m/rad) while in swing it moves a 2 kg foot.
