@@ -1,0 +1,147 @@
+// Three machines on one (issue 8): the discovery server, the robot host and the operator host
+// each in its own network namespace with an address of its own (netns.sh), every service with
+// the Discovery Server client profile (deploy/profiles/discovery/client.xml: no multicast, no
+// peers; discovery can only go through the server). `pivot move` on the operator host sends a
+// short goal (0.1 m ahead of the box) and follows it to its terminal GoalState.
+//
+// What is asserted is what the deployment must show: the goal reaches the gateway across the
+// namespaces (ACCEPTED), EXECUTING progress comes back, a terminal state arrives, and the
+// operator host's link really carried the traffic. SUCCEEDED is reported, and asserted only by
+// DeploymentNetnsSucceeds (DISABLED_: multi-cycle goals do not reach their targets reliably yet).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+
+#include "deployment_support.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+using namespace pivot::deployment_test;
+using pivot::testing::RunCommand;
+using pivot::testing::RunResult;
+
+constexpr int kDomain = 80;
+
+struct MoveOutcome {
+  RunResult run;
+  nlohmann::json final_state;  // null if pivot move printed none
+};
+
+// The JSON pivot move --json prints last (its stdout shares the log with its stderr).
+nlohmann::json FinalJson(const std::string& output) {
+  const auto at = output.rfind("\n{");
+  if (at == std::string::npos) return nullptr;
+  try {
+    return nlohmann::json::parse(output.substr(at + 1));
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+MoveOutcome RunGoal(NetnsHosts& net, Processes& procs, const Env& env, bool* gateway_seen) {
+  MoveOutcome out;
+  // Exit 5 "no operator_gateway" means the gateway was not discovered within pivot move's 10 s
+  // (nothing was sent); the mesh may still be starting, so try again a few times.
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    out.run = RunCommand(InNs(net.Ns("op"), {"pivot", "move", "0.48", "0", "0", "--id",
+                                             "netns-ahead-" + std::to_string(attempt), "--answer-timeout", "60",
+                                             "--json"}),
+                         env, 220s);
+    *gateway_seen = out.run.output.find("no operator_gateway") == std::string::npos;
+    if (*gateway_seen) break;
+    if (!procs.AllRunning()) break;
+  }
+  out.final_state = FinalJson(out.run.output);
+  return out;
+}
+
+class DeploymentNetnsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (const std::string why = NetnsUnavailable(); !why.empty()) GTEST_SKIP() << why;
+  }
+};
+
+void GoalAcrossHosts(bool require_success) {
+  NetnsHosts net("pvd80");
+  Processes procs("deployment_netns_80");
+  const Env env = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/client.xml"},
+                   {"PIVOT_DOMAIN", std::to_string(kDomain)}};
+  procs.Start("discovery_server", net.Ns("ds"), {"fastdds", "discovery", "-i", "0", "-l", "10.80.0.1", "-p", "11811"},
+              {});
+  procs.StartRobot(net.Ns("robot"), kDomain, env, env, env);
+  procs.StartGateway(net.Ns("op"), kDomain, env);
+  const long long rx_before = net.RxBytes("op");
+
+  bool gateway_seen = false;
+  const MoveOutcome move = RunGoal(net, procs, env, &gateway_seen);
+  const std::string& out = move.run.output;
+  std::printf("pivot move exit %d; final state %s\n", move.run.exit_code,
+              move.final_state.is_null() ? "(none)" : move.final_state.dump().c_str());
+  ASSERT_TRUE(gateway_seen) << "the operator host never discovered the gateway through the server\n"
+                            << out << procs.Logs();
+  // ACCEPTED, then EXECUTING progress, then one terminal state.
+  ASSERT_NE(out.find("ACCEPTED"), std::string::npos) << out << procs.Logs();
+  EXPECT_GE(Count(out, "EXECUTING"), 2) << out;
+  ASSERT_FALSE(move.final_state.is_null()) << out << procs.Logs();
+  const std::string status = move.final_state.value("status", "");
+  EXPECT_TRUE(status == "SUCCEEDED" || status == "ABORTED" || status == "CANCELED") << status << "\n" << out;
+  EXPECT_GT(move.final_state.value("steps_planned", 0u), 0u) << out;
+  // The operator host's only link carried the mesh's traffic (not shared memory or loopback).
+  const long long rx_after = net.RxBytes("op");
+  EXPECT_GT(rx_after - rx_before, 100 * 1024) << "operator host eth0 received " << rx_after - rx_before << " bytes";
+  EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
+  if (require_success) {
+    EXPECT_EQ(status, "SUCCEEDED") << move.final_state.value("reason", "") << "\n" << procs.Log("operator_gateway");
+    EXPECT_EQ(move.run.exit_code, 0);
+  }
+}
+
+}  // namespace
+
+TEST_F(DeploymentNetnsTest, GoalAcrossThreeHostsThroughDiscoveryServer) { GoalAcrossHosts(false); }
+
+// The same run, also requiring SUCCEEDED (by hand: --gtest_also_run_disabled_tests).
+TEST_F(DeploymentNetnsTest, DISABLED_GoalAcrossThreeHostsSucceeds) { GoalAcrossHosts(true); }
+
+namespace {
+
+// A robot host's hrp2_gateway (realtime: it publishes state on its own) with `host_profile`
+// in namespace `host`, and `pivot echo` of its state with `client_profile` in namespace
+// `client`: discovery and data across the namespaces' link.
+void StateReachesOtherHost(const std::string& prefix, int domain, const std::string& host,
+                           const std::string& host_profile, const std::string& client,
+                           const std::string& client_profile) {
+  NetnsHosts net(prefix);
+  Processes procs("deployment_" + prefix);
+  const std::string d = std::to_string(domain);
+  procs.Start("hrp2_gateway", net.Ns(host), {"hrp2_gateway", "--domain", d, "--mode", "realtime"},
+              {{"PIVOT_PROFILE", host_profile}});
+  const long long rx_before = net.RxBytes(client);
+  const auto echo = RunCommand(InNs(net.Ns(client), {"pivot", "echo", "pivot/robot/state", "--count", "20",
+                                                     "--discovery-timeout", "30"}),
+                               {{"PIVOT_PROFILE", client_profile}, {"PIVOT_DOMAIN", d}}, 90s);
+  EXPECT_EQ(echo.exit_code, 0) << echo.output.substr(0, 3000) << procs.Logs();
+  EXPECT_GT(net.RxBytes(client) - rx_before, 20 * 1000) << "the state did not come over the link";
+  EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
+}
+
+}  // namespace
+
+// Unicast peers (deploy/profiles/discovery/unicast_peers.xml): no multicast, no server.
+TEST_F(DeploymentNetnsTest, UnicastPeersAcrossHosts) {
+  const std::string profile = DeployDir() + "/profiles/discovery/unicast_peers.xml";
+  StateReachesOtherHost("pvd82", 82, "robot", profile, "op", profile);
+}
+
+// An operator on another network over TCP: the operator host listens on 10.80.0.3:5100
+// (tcp_gateway.xml); the remote operator (here in the server's namespace, an address the robot
+// host never talks to) connects out with TCP only (tcp_remote_operator.xml).
+TEST_F(DeploymentNetnsTest, RemoteOperatorOverTcp) {
+  StateReachesOtherHost("pvd83", 83, "op", DeployDir() + "/profiles/discovery/tcp_gateway.xml", "ds",
+                        DeployDir() + "/profiles/discovery/tcp_remote_operator.xml");
+}
