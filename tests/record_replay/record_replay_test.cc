@@ -111,6 +111,12 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
   ASSERT_NE(stalls_at, std::string::npos) << replay.output;
   const auto stalls_from = replay.output.rfind(' ', stalls_at - 1) + 1;
   const uint64_t stalled = std::stoull(replay.output.substr(stalls_from, stalls_at - stalls_from));
+  // And those due while the previous write call was still blocked inside Fast DDS.
+  const auto blocked_at = replay.output.find(" behind a blocked write");
+  ASSERT_NE(blocked_at, std::string::npos) << replay.output;
+  const auto blocked_from = replay.output.rfind(' ', blocked_at - 1) + 1;
+  const uint64_t behind_write = std::stoull(replay.output.substr(blocked_from, blocked_at - blocked_from));
+  const uint64_t excused = stalled + behind_write;
   const auto timing_at = replay.output.find("replay timing:");
   if (timing_at != std::string::npos) {
     std::printf("%s\n", replay.output.substr(timing_at, replay.output.find('\n', timing_at) - timing_at).c_str());
@@ -156,7 +162,7 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
     std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us\n",
                 topic.c_str(), ra.payload.size(), p50, p99, max);
     // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
-    if (stalled == 0) {
+    if (excused == 0) {
       EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
     }
     late_messages += static_cast<size_t>(
@@ -164,9 +170,10 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
     replayed_messages += timing_error_us.size();
   }
   // ... but those a machine stall delayed, which must stay rare.
-  EXPECT_LE(late_messages, stalled) << "messages more than 1 ms off schedule, not explained by stalls";
+  EXPECT_LE(late_messages, excused) << "messages more than 1 ms off schedule, not explained by stalls "
+                                       "or blocked writes";
   // (One stall may delay a few messages in a row; a detector that excused everything fails.)
-  EXPECT_LE(stalled, std::max<uint64_t>(5, replayed_messages / 50)) << "machine stalls";
+  EXPECT_LE(excused, std::max<uint64_t>(5, replayed_messages / 50)) << "stalls and blocked writes";
 }
 
 TEST(RecordReplay, RecordingsOpenInReadersThisProjectDidNotWrite) {

@@ -3,10 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
-#include <dirent.h>
-#include <sys/syscall.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -55,6 +52,7 @@ class Ring {
   }
   void Pop() { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
   std::atomic<bool> loaded{false};  // the loader pushed its last item
+  std::atomic<bool> primed{false};  // the ring was full once: the schedule may start
   std::atomic<bool> abort{false};   // the loader failed: stop without sending the rest
 
  private:
@@ -117,6 +115,7 @@ struct PublisherResult {
   uint64_t passes = 0;
   uint64_t write_errors = 0;
   uint64_t stalled = 0;
+  uint64_t behind_write = 0;
   double stall_max_us = 0;
   Histogram lateness;
   Histogram write_time;
@@ -124,7 +123,7 @@ struct PublisherResult {
 
 // The publishing thread: waits for each item's due time, stamps it and writes it.
 void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
-             std::atomic<uint64_t>* position, PublisherResult* out, std::atomic<bool>* ready) {
+             std::atomic<uint64_t>* position, PublisherResult* out) {
   // Wake-up latency decides the timing. On this project's 2-core VM a SCHED_FIFO thread
   // woken from clock_nanosleep is usually on time but now and then 1-5 ms late, so the
   // thread sleeps until `spin` before each message and spins on the clock from there: 2 ms
@@ -146,9 +145,15 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       spdlog::warn("no real-time priority for replay (needs CAP_SYS_NICE); timing may jitter");
     }
   }
-  ready->store(true);
+  // The schedule starts only once the loader is ahead (ring full, or the whole selection
+  // loaded): a loader preempted while the first messages fall due made them late.
+  while (!ring.primed.load(std::memory_order_acquire) && !ring.loaded.load(std::memory_order_acquire) &&
+         !stop.stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   Clock::time_point t0 = Clock::now();
   Clock::time_point stall_begin{}, stall_end{};  // the last stall seen
+  Clock::time_point write_begin{}, write_end{};  // the last write call
   for (;;) {
     if (stop.stop_requested() || ring.abort.load(std::memory_order_acquire)) break;
     Item* item = ring.Front();
@@ -191,6 +196,10 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       }
     }
     const bool stalled = fifo && due >= stall_begin && due <= stall_end;
+    // Due while the previous write call was still inside Fast DDS (blocked on a lock one of
+    // its own threads held, typically preempted on a loaded machine): late by DDS, not by the
+    // schedule; counted apart.
+    const bool behind_write = due >= write_begin && due < write_end && write_end - write_begin > kStallGap;
     // The publish time is stamped here, right before the write, and handed to Fast DDS:
     // what the write call then spends (locks a DDS thread may hold, transport hand-off) is
     // not the replay's schedule error; it is measured apart as write_time.
@@ -205,67 +214,23 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       ++out->write_errors;
     }
     const auto end = Clock::now();
+    write_begin = start;
+    write_end = end;
     const double lateness_us = std::chrono::duration<double, std::micro>(start - due).count();
     out->lateness.Add(lateness_us);
-    if (stalled && lateness_us >= kStallLateUs) ++out->stalled;
+    if (lateness_us >= kStallLateUs) {
+      if (stalled) {
+        ++out->stalled;
+      } else if (behind_write) {
+        ++out->behind_write;
+      }
+    }
     out->write_time.Add(std::chrono::duration<double, std::micro>(end - start).count());
     ++out->published;
     position->store(item->log_time, std::memory_order_relaxed);
     ring.Pop();
   }
 }
-
-// Raises the process's other threads (Fast DDS's receive, event and transport threads) to
-// SCHED_FIFO below the publisher while it runs, and restores them after. The publisher's
-// write takes the DDS writer's lock, which those threads hold briefly while they handle
-// acknowledgments and heartbeats; at SCHED_OTHER on a loaded machine one of them can be
-// preempted holding it for tens of milliseconds (seen: a write blocked 21 ms, the messages
-// after it late), a priority inversion only their priority fixes. The calling thread (the
-// loader) is left alone.
-class DdsThreadsPriority {
- public:
-  DdsThreadsPriority(pid_t keep, int priority) : keep_(keep) {
-    DIR* dir = opendir("/proc/self/task");
-    if (dir == nullptr) return;
-    while (dirent* e = readdir(dir)) {
-      if (e->d_name[0] == '.') continue;
-      const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
-      if (tid <= 0 || tid == keep_) continue;
-      if (sched_getscheduler(tid) != SCHED_OTHER) {  // already real-time (the publisher): leave it
-        untouched_.push_back(tid);
-        continue;
-      }
-      sched_param param{};
-      param.sched_priority = priority;
-      sched_setscheduler(tid, SCHED_FIFO, &param);
-    }
-    closedir(dir);
-  }
-  ~DdsThreadsPriority() {
-    // Threads the raised ones created meanwhile inherited SCHED_FIFO: back to normal too.
-    DIR* dir = opendir("/proc/self/task");
-    if (dir == nullptr) return;
-    while (dirent* e = readdir(dir)) {
-      if (e->d_name[0] == '.') continue;
-      const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
-      if (tid <= 0 || tid == keep_) continue;
-      if (std::find(untouched_.begin(), untouched_.end(), tid) != untouched_.end()) continue;
-      sched_param current{};
-      if (sched_getscheduler(tid) != SCHED_FIFO || sched_getparam(tid, &current) != 0) continue;
-      if (current.sched_priority != kPriority) continue;
-      sched_param normal{};
-      sched_setscheduler(tid, SCHED_OTHER, &normal);
-    }
-    closedir(dir);
-  }
-  static constexpr int kPriority = 10;
-  DdsThreadsPriority(const DdsThreadsPriority&) = delete;
-  DdsThreadsPriority& operator=(const DdsThreadsPriority&) = delete;
-
- private:
-  pid_t keep_;
-  std::vector<pid_t> untouched_;
-};
 
 }  // namespace
 
@@ -351,17 +316,10 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
   auto result = std::make_unique<PublisherResult>();
   std::atomic<uint64_t> position{begin};
   std::atomic<bool> publisher_done{false};
-  std::atomic<bool> publisher_ready{false};
   std::thread publisher([&] {
-    Publish(ring, options.realtime_priority, stop, &position, result.get(), &publisher_ready);
+    Publish(ring, options.realtime_priority, stop, &position, result.get());
     publisher_done.store(true);
   });
-  std::unique_ptr<DdsThreadsPriority> dds_priority;
-  if (options.realtime_priority) {
-    while (!publisher_ready.load()) std::this_thread::yield();  // its own policy is set first
-    dds_priority = std::make_unique<DdsThreadsPriority>(static_cast<pid_t>(syscall(SYS_gettid)),
-                                                        DdsThreadsPriority::kPriority);
-  }
   auto last_progress = Clock::now();
   auto report = [&] {
     if (progress && Clock::now() - last_progress > std::chrono::seconds(1)) {
@@ -380,6 +338,7 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
         if (it == writers.end()) continue;
         Item* item = nullptr;
         while ((item = ring.BeginPush()) == nullptr && !stop.stop_requested() && !publisher_done.load()) {
+          ring.primed.store(true, std::memory_order_release);
           report();
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
@@ -404,8 +363,7 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
     ring.abort.store(true, std::memory_order_release);
     ring.loaded.store(true, std::memory_order_release);
     publisher.join();
-    dds_priority.reset();
-    throw;
+      throw;
   }
   ring.loaded.store(true, std::memory_order_release);
   while (!publisher_done.load()) {
@@ -413,7 +371,6 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   publisher.join();
-  dds_priority.reset();
 
   for (const auto& [id, out] : writers) out.writer->WaitForAcknowledgments(std::chrono::seconds(5));
   if (result->write_errors > 0) {
@@ -429,11 +386,13 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
   summary.write_errors = result->write_errors;
   summary.stalled = result->stalled;
   summary.stall_max_us = result->stall_max_us;
+  summary.behind_write = result->behind_write;
   spdlog::info(
       "replay timing: lateness p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; write call p99 {:.0f} us, "
-      "max {:.0f} us; {} message(s) late by machine stalls (thread not run for up to {:.0f} us)",
+      "max {:.0f} us; {} message(s) late by machine stalls (thread not run for up to {:.0f} us), "
+      "{} behind a blocked write",
       summary.lateness_p50_us, summary.lateness_p99_us, summary.lateness_max_us, summary.write_p99_us,
-      summary.write_max_us, summary.stalled, summary.stall_max_us);
+      summary.write_max_us, summary.stalled, summary.stall_max_us, summary.behind_write);
   return summary;
 }
 

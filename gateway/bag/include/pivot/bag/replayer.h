@@ -28,7 +28,7 @@ struct ReplayOptions {
   /// Run the publishing thread SCHED_FIFO (needs CAP_SYS_NICE, e.g. root) so that timing
   /// holds to well under a millisecond on a busy machine; falls back with a warning.
   /// Messages are read ahead by the calling thread; the publishing thread sleeps (absolute
-  /// CLOCK_MONOTONIC deadline) until ~300 us before each one, spins to the due time, stamps
+  /// CLOCK_MONOTONIC deadline) until 2 ms before each one, spins to the due time, stamps
   /// the publish time (source timestamp) and writes.
   bool realtime_priority = true;
   bool IsValid(std::string* why) const;
@@ -51,6 +51,9 @@ struct ReplaySummary {
   /// `stall_max_us` is the longest stall seen, whether it delayed a message or not.
   uint64_t stalled = 0;
   double stall_max_us = 0;
+  /// Messages 0.9 ms or more late, not by a stall, because they fell due while the previous
+  /// write call was still blocked inside Fast DDS.
+  uint64_t behind_write = 0;
   std::vector<std::string> topics;
   std::vector<std::string> unmatched_topics;  ///< no reader matched before the start
 };
