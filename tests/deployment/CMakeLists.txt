@@ -10,7 +10,8 @@ add_executable(deployment_netns_test netns_test.cc)
 target_link_libraries(deployment_netns_test PRIVATE pivot_deployment_test_support GTest::gtest GTest::gtest_main
   Threads::Threads)
 pivot_strict(deployment_netns_test)
-foreach(case GoalAcrossThreeHostsThroughDiscoveryServer UnicastPeersAcrossHosts RemoteOperatorOverTcp)
+foreach(case GoalAcrossThreeHostsThroughDiscoveryServer DiscoveryOnlyThroughTheServer UnicastPeersAcrossHosts
+             RemoteOperatorOverTcp)
   add_test(NAME deployment_netns_${case}
            COMMAND deployment_netns_test --gtest_color=no --gtest_filter=DeploymentNetnsTest.${case})
   set_tests_properties(deployment_netns_${case} PROPERTIES TIMEOUT 300 LABELS "multiprocess;deployment"

@@ -145,3 +145,34 @@ TEST_F(DeploymentNetnsTest, RemoteOperatorOverTcp) {
   StateReachesOtherHost("pvd83", 83, "op", DeployDir() + "/profiles/discovery/tcp_gateway.xml", "ds",
                         DeployDir() + "/profiles/discovery/tcp_remote_operator.xml");
 }
+
+// client.xml leaves the server as the only way to discover: with the robot host up and no
+// server, the operator host sees no topic; once the server runs, it sees the robot's.
+TEST_F(DeploymentNetnsTest, DiscoveryOnlyThroughTheServer) {
+  NetnsHosts net("pvd87");
+  Processes procs("deployment_pvd87");
+  const Env env = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/client.xml"}, {"PIVOT_DOMAIN", "87"}};
+  procs.Start("hrp2_gateway", net.Ns("robot"), {"hrp2_gateway", "--mode", "realtime"}, env);
+  // pivot topics lists every endpoint, so it is a SUPER_CLIENT (a plain client only hears of
+  // endpoints matching its own, and pivot topics has none).
+  const Env lister = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/super_client.xml"}, {"PIVOT_DOMAIN", "87"}};
+  const auto topics = [&] {
+    return RunCommand(InNs(net.Ns("op"), {"pivot", "topics", "--wait", "3", "--json"}), lister, 60s);
+  };
+  const auto without = topics();
+  EXPECT_EQ(without.exit_code, 0) << without.output;
+  EXPECT_EQ(without.output.find("pivot/robot/state"), std::string::npos) << "discovered without the server:\n"
+                                                                         << without.output;
+  procs.Start("discovery_server", net.Ns("ds"), {"fastdds", "discovery", "-i", "0", "-l", "10.80.0.1", "-p", "11811"},
+              {});
+  // The robot's client pings the server every 0.5 s; give discovery a few tries.
+  bool seen = false;
+  std::string last;
+  for (int i = 0; i < 5 && !seen; ++i) {
+    const auto with = topics();
+    last = with.output;
+    seen = with.output.find("pivot/robot/state") != std::string::npos;
+  }
+  EXPECT_TRUE(seen) << last << procs.Logs();
+  EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
+}
