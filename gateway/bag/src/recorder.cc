@@ -49,10 +49,8 @@ class Recorder::TopicListener : public dds::DataReaderListener {
 
   /// Writers matched before this listener was attached.
   void SeedMatched(dds::DataReader* reader) {
-    std::vector<dds::InstanceHandle_t> handles;
-    if (reader->get_matched_publications(handles) != ReturnCode_t::RETCODE_OK) return;
     std::lock_guard<std::mutex> lock(gate_);
-    for (const auto& h : handles) writers_.emplace(rtps::iHandle2GUID(h), WriterState{});
+    AddMatchedLocked(reader);
     UpdateLocked();
   }
 
@@ -70,9 +68,11 @@ class Recorder::TopicListener : public dds::DataReaderListener {
     UpdateLocked();
   }
 
-  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& status) override {
+  void on_sample_lost(dds::DataReader* reader, const dds::SampleLostStatus& status) override {
     std::lock_guard<std::mutex> lock(gate_);
     if (recorder_ == nullptr || status.total_count_change <= 0) return;
+    // The report comes from a matched writer whose match callback may not have run yet.
+    AddMatchedLocked(reader);
     dds_reported_ += static_cast<uint64_t>(status.total_count_change);
     UpdateLocked();
     spdlog::info("{}: DDS reports {} sample(s) lost (total {}; lost {}, late join {})", topic_,
@@ -92,6 +92,12 @@ class Recorder::TopicListener : public dds::DataReaderListener {
     bool has_data = false;
     uint64_t first = 0, last = 0;  // RTPS sequence numbers of received samples
   };
+
+  void AddMatchedLocked(dds::DataReader* reader) {
+    std::vector<dds::InstanceHandle_t> handles;
+    if (reader->get_matched_publications(handles) != ReturnCode_t::RETCODE_OK) return;
+    for (const auto& h : handles) writers_.emplace(rtps::iHandle2GUID(h), WriterState{});
+  }
 
   // Dispose/unregister samples carry sequence numbers too, so they are tracked like data.
   void Track(const dds::SampleInfo& info) {
@@ -120,7 +126,7 @@ class Recorder::TopicListener : public dds::DataReaderListener {
   // match is unknown, so DDS-reported losses stay unattributed (late_join) until it does.
   void UpdateLocked() {
     uint64_t before_first = 0;
-    bool all_known = true;
+    bool all_known = !writers_.empty();
     for (const auto& [guid, w] : writers_) {
       if (!w.has_data) {
         all_known = false;
