@@ -36,6 +36,7 @@ struct MoveArgs {
   double x = 0.0, y = 0.0, yaw = 0.0;
   double tolerance = 0.0, yaw_tolerance = 0.0;
   bool relative = false, json = false;
+  double at = -1.0;  // send when the simulation clock reaches this [s]; < 0: at once
   std::string id;
   double answer_timeout_s = 10.0;
   double cancel_timeout_s = 15.0;
@@ -95,7 +96,7 @@ int RunMove(CliContext& context, const MoveArgs& a) {
           seen.latest_any_ns = meta.source_timestamp_ns;
         }
       });
-  if (a.relative) {
+  if (a.relative || a.at >= 0.0) {
     node->CreateReader<pivot::control::ControlStatusPubSubType>(
         "pivot/control/status", pivot::mesh::profile::kStream,
         [&seen](const pivot::control::ControlStatus& s, const pivot::mesh::SampleMeta&) {
@@ -111,6 +112,21 @@ int RunMove(CliContext& context, const MoveArgs& a) {
   }
   // The gateway's latched goal states (transient-local history) arrive right after matching.
   if (state_reader.WaitForWriters(1, std::chrono::seconds(5))) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  if (a.at >= 0.0) {
+    // Scripted runs: the goal goes out on the controller's clock (sim time in a simulation).
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(seen.mutex);
+        if (seen.status && seen.status->stamp >= a.at) break;
+      }
+      if (context.stop().WaitFor(std::chrono::milliseconds(1))) return 4;
+      if (std::chrono::steady_clock::now() > give_up) {
+        std::fprintf(stderr, "pivot move --at %g: the controller's clock did not get there within 120 s\n", a.at);
+        return 5;
+      }
+    }
+  }
   api::MoveBoxGoal goal;
   {
     std::lock_guard<std::mutex> lock(seen.mutex);
@@ -235,6 +251,7 @@ void AddMoveCommand(CLI::App& app, CliContext& context) {
                 "X Y YAW relative to the latest box pose seen (X forward, Y left in the box frame)");
   cmd->add_flag("--json", args->json, "print the final GoalState as JSON on stdout");
   cmd->add_option("--id", args->id, "goal id (default: generated)");
+  cmd->add_option("--at", args->at, "send the goal when the controller's clock (sim time) reaches this [s]");
   cmd->add_option("--answer-timeout", args->answer_timeout_s, "seconds to wait for ACCEPTED/REJECTED (10)");
   cmd->callback([&context, args] { context.run = [&context, args] { return RunMove(context, *args); }; });
 }

@@ -327,6 +327,14 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     argv.insert(argv.end(), {"move", Num(g.target[0]), Num(g.target[1]), Num(g.target[2]), "--tolerance",
                              Num(g.position_tolerance), "--yaw-tolerance", Num(g.yaw_tolerance), "--id",
                              goal_ids[i], "--answer-timeout", "60"});
+    // On the sim clock, so that a lockstep goal scene repeats: the first goal when a sequence
+    // scene's plan would start, the next ones on the next whole 2 s after the previous ended.
+    double at = kPlanStartTime;
+    if (i > 0) {
+      std::lock_guard<std::mutex> lock(progress.mutex);
+      at = 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
+    }
+    argv.insert(argv.end(), {"--at", Num(at)});
     return argv;
   };
   bool sent = false, ended = false;

@@ -141,7 +141,15 @@ class PivotControl : public Service {
       if (have_last && sample.step == last_step) {
         ++resent;  // the same state again: same answer
       } else {
+        // The plan thread holds plan_mutex_ only for pointer moves and a phase check, a few
+        // microseconds. Retry the lock briefly rather than skip the cycle: a skipped cycle
+        // depends on wall-clock timing and would break lockstep repeatability. Bounded, so
+        // the loop never waits on the plan thread for more than 200 us.
         std::unique_lock<std::mutex> plan_lock(plan_mutex_, std::try_to_lock);
+        if (!plan_lock.owns_lock()) {
+          const auto give_up = arrival + std::chrono::microseconds(200);
+          while (!plan_lock.try_lock() && Clock::now() < give_up) std::this_thread::yield();
+        }
         out.held = !plan_lock.owns_lock() || held_.load();
         if (plan_lock.owns_lock() && reset_requested_.exchange(false)) loop_->Reset();
         if (plan_lock.owns_lock() && pending_ && !retired_ && sample.stamp >= pending_start_ - 1e-9) {

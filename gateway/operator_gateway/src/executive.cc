@@ -228,6 +228,8 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
   req.plan_id = plan_id_;
   req.box_pose = box_;
   req.start_time = have_status_ ? status_.stamp + options_.plan_start_delay_s : 0.0;
+  if (have_status_ && options_.plan_start_grid_s > 0.0)
+    req.start_time = std::ceil(req.start_time / options_.plan_start_grid_s - 1e-9) * options_.plan_start_grid_s;
   plan_start_time_ = req.start_time;
   req.items = cycle_.items;
   out->plans.push_back(std::move(req));

@@ -98,6 +98,11 @@ struct ExecutiveOptions {
   // A plan starts this much sim time after the latest status, so that a lockstep run repeats
   // (the plan's arrival time over DDS does not). Default 0.2 s.
   double plan_start_delay_s = 0.2;
+  // ... rounded up to a multiple of this [s] (0 = not rounded). The status a goal's first plan
+  // is timed from is the latest one when the goal arrived, whose stamp depends on wall-clock
+  // timing; on a 0.5 s grid a goal sent at a given sim time (`pivot move --at`) starts at the
+  // same sim time in every run, so a lockstep goal run repeats exactly.
+  double plan_start_grid_s = 0.5;
   // Fall: waist below this height [m] or tilted more than max_base_tilt_rad.
   double min_base_height_m = 0.45;
   double max_base_tilt_rad = 0.7854;  // 45 deg
