@@ -75,8 +75,10 @@ class Recorder::TopicListener : public dds::DataReaderListener {
     AddMatchedLocked(reader);
     dds_reported_ += static_cast<uint64_t>(status.total_count_change);
     UpdateLocked();
-    spdlog::info("{}: DDS reports {} sample(s) lost (total {}; lost {}, late join {})", topic_,
-                  status.total_count_change, dds_reported_, charged_lost_, charged_late_join_);
+    if (++report_events_ <= 5 || report_events_ % 1000 == 0) {
+      spdlog::info("{}: DDS reports {} sample(s) lost (total {}; lost {}, late join {})", topic_,
+                   status.total_count_change, dds_reported_, charged_lost_, charged_late_join_);
+    }
   }
 
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
@@ -115,8 +117,11 @@ class Recorder::TopicListener : public dds::DataReaderListener {
     }
     if (seq > w.last + 1) {
       gaps_ += seq - w.last - 1;
-      spdlog::warn("{}: {} sample(s) of one writer missing from the recording (sequence {} after {})",
-                   topic_, seq - w.last - 1, seq, w.last);
+      // Rate-limited: an overloaded recorder must not slow itself further by logging.
+      if (++gap_events_ <= 5 || gap_events_ % 1000 == 0) {
+        spdlog::warn("{}: {} sample(s) of one writer missing from the recording (sequence {} after {}; "
+                     "{} missing so far)", topic_, seq - w.last - 1, seq, w.last, gaps_);
+      }
     }
     if (seq > w.last) w.last = seq;
   }
@@ -153,6 +158,7 @@ class Recorder::TopicListener : public dds::DataReaderListener {
   pivot::mesh::RawSample sample_;
   std::map<rtps::GUID_t, WriterState> writers_;
   uint64_t gaps_ = 0;
+  uint64_t gap_events_ = 0, report_events_ = 0;
   uint64_t dds_reported_ = 0;
   uint64_t charged_lost_ = 0, charged_late_join_ = 0;
 };
