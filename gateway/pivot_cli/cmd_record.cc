@@ -38,6 +38,7 @@ class RecordService : public pivot::mesh::Service {
     auto& written = context.counters.Get("written");
     auto& dropped = context.counters.Get("dropped");
     auto& lost = context.counters.Get("lost");
+    auto& late_join = context.counters.Get("late_join");
     auto last_report = std::chrono::steady_clock::now();
     while (!context.stop.WaitFor(std::chrono::milliseconds(100)) && !recorder_->Expired()) {
       recorder_->Poll();
@@ -46,6 +47,7 @@ class RecordService : public pivot::mesh::Service {
       written = c.written.load();
       dropped = c.dropped.load();
       lost = c.lost.load();
+      late_join = c.late_join.load();
       if (std::chrono::steady_clock::now() - last_report > std::chrono::seconds(5)) {
         last_report = std::chrono::steady_clock::now();
         spdlog::info("{} topics, {} messages written", recorder_->RecordedTopics().size(),
@@ -56,9 +58,11 @@ class RecordService : public pivot::mesh::Service {
     const auto& c = recorder_->counters();
     std::string files;
     for (const auto& f : recorder_->Files()) files += " " + f;
-    std::printf("recorded %zu topics: received %lu, written %lu, dropped %lu, lost %lu ->%s\n",
+    // late join: samples a writer published before this recorder's reader matched it (Fast DDS
+    // reports them as lost to a volatile late joiner; they were never ours to record).
+    std::printf("recorded %zu topics: received %lu, written %lu, dropped %lu, lost %lu, late join %lu ->%s\n",
                 recorder_->RecordedTopics().size(), c.received.load(), c.written.load(),
-                c.dropped.load(), c.lost.load(), files.c_str());
+                c.dropped.load(), c.lost.load(), c.late_join.load(), files.c_str());
     std::fflush(stdout);
     return (c.dropped.load() == 0 && c.lost.load() == 0) ? 0 : 3;
   }
