@@ -37,6 +37,7 @@ struct MoveArgs {
   double tolerance = 0.0, yaw_tolerance = 0.0;
   bool relative = false, json = false;
   double at = -1.0;  // send when the simulation clock reaches this [s]; < 0: at once
+  double wait_s = 10.0;  // for the operator gateway's goal reader (discovery) [s]
   std::string id;
   double answer_timeout_s = 10.0;
   double cancel_timeout_s = 15.0;
@@ -106,8 +107,9 @@ int RunMove(CliContext& context, const MoveArgs& a) {
         });
   }
   const int domain = pivot::mesh::ResolveDomain(context.common.domain);
-  if (!goal_writer.WaitForReaders(1, std::chrono::seconds(10))) {
-    std::fprintf(stderr, "pivot move: no operator_gateway on domain %d (nothing reads pivot/api/goal)\n", domain);
+  if (!goal_writer.WaitForReaders(1, std::chrono::milliseconds(static_cast<long>(1000.0 * a.wait_s)))) {
+    std::fprintf(stderr, "pivot move: no operator_gateway on domain %d within %g s (nothing reads pivot/api/goal)\n",
+                 domain, a.wait_s);
     return 5;
   }
   // The gateway's latched goal states (transient-local history) arrive right after matching.
@@ -251,6 +253,10 @@ void AddMoveCommand(CLI::App& app, CliContext& context) {
                 "X Y YAW relative to the latest box pose seen (X forward, Y left in the box frame)");
   cmd->add_flag("--json", args->json, "print the final GoalState as JSON on stdout");
   cmd->add_option("--id", args->id, "goal id (default: generated)");
+  cmd->add_option("--wait", args->wait_s,
+                  "seconds to wait for the operator gateway to be discovered (10; DDS Security handshakes "
+                  "on a loaded machine can take longer)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--at", args->at, "send the goal when the controller's clock (sim time) reaches this [s]");
   cmd->add_option("--answer-timeout", args->answer_timeout_s, "seconds to wait for ACCEPTED/REJECTED (10)");
   cmd->callback([&context, args] { context.run = [&context, args] { return RunMove(context, *args); }; });

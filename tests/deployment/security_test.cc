@@ -82,7 +82,10 @@ bool SecureMesh::pki_ok_ = false;
 // First, so that the refusals below are refusals of a working mesh.
 TEST_F(SecureMesh, AuthenticatedOperatorGoalIsAcceptedAndRuns) {
   // Not one of procs_ (the mesh's services, which must keep running): it is meant to end.
-  pivot::testing::Subprocess move({"pivot", "move", "0.48", "0", "0", "--id", "sec-operator-1", "--answer-timeout", "60"},
+  // --wait: the PKI-DH handshakes of four secure participants can take longer than the
+  // default 10 s of discovery on a loaded machine.
+  pivot::testing::Subprocess move({"pivot", "move", "0.48", "0", "0", "--id", "sec-operator-1", "--answer-timeout", "60",
+                                   "--wait", "60"},
                                   Role("operator"), procs_->dir() + "/pivot_move_operator.log");
   ASSERT_TRUE(WaitUntil([&] { return move.Output().find("EXECUTING") != std::string::npos || !move.running() ||
                                      move.Wait(0ms).has_value(); },
