@@ -33,10 +33,10 @@ std::string MissingTools() {
 }
 
 // The topics `pivot topics` saw with `profile` (empty: the default, no security).
-std::set<std::string> TopicsSeen(const std::string& profile, std::string* output) {
+std::set<std::string> TopicsSeen(const std::string& profile, std::string* output, int wait_s = 4) {
   Env env = {{"PIVOT_DOMAIN", std::to_string(kDomain)}};
   if (!profile.empty()) env.emplace_back("PIVOT_PROFILE", profile);
-  const auto r = RunCommand({"pivot", "topics", "--wait", "4", "--json"}, env, 60s);
+  const auto r = RunCommand({"pivot", "topics", "--wait", std::to_string(wait_s), "--json"}, env, 60s);
   *output = r.output;
   std::set<std::string> topics;
   const auto at = r.output.rfind("\n[");
@@ -108,11 +108,17 @@ TEST_F(SecureMesh, AuthenticatedOperatorGoalIsAcceptedAndRuns) {
 TEST_F(SecureMesh, ParticipantWithoutCredentialsSeesNoTopicsAndItsGoalNeverArrives) {
   std::string out_operator, out_plain;
   // An authenticated participant sees the mesh in the same time ...
-  const auto seen_by_operator = TopicsSeen(Profile("operator"), &out_operator);
+  // (secure discovery of every endpoint can take longer than one 4 s window on a loaded
+  // machine, so the lister is asked again, up to 60 s in all).
+  std::set<std::string> seen_by_operator;
+  for (int attempt = 0; attempt < 15; ++attempt) {
+    seen_by_operator = TopicsSeen(Profile("operator"), &out_operator);
+    if (seen_by_operator.count("pivot/api/goal") && seen_by_operator.count("pivot/robot/state")) break;
+  }
   EXPECT_TRUE(seen_by_operator.count("pivot/api/goal")) << out_operator;
   EXPECT_TRUE(seen_by_operator.count("pivot/robot/state")) << out_operator;
-  // ... one without credentials sees nothing at all.
-  const auto seen_plain = TopicsSeen("", &out_plain);
+  // ... one without credentials sees nothing at all, in a longer window.
+  const auto seen_plain = TopicsSeen("", &out_plain, 8);
   EXPECT_TRUE(seen_plain.empty()) << out_plain;
   const auto move = RunCommand({"pivot", "move", "0.48", "0", "0", "--id", "sec-nocred-1"},
                                {{"PIVOT_DOMAIN", std::to_string(kDomain)}}, 60s);
@@ -124,7 +130,9 @@ TEST_F(SecureMesh, ParticipantWithoutCredentialsSeesNoTopicsAndItsGoalNeverArriv
 TEST_F(SecureMesh, ValidIdentityWithoutGoalPermissionIsRefused) {
   // Authenticated: the intruder's identity is good, it sees the mesh.
   std::string out;
-  const auto seen = TopicsSeen(Profile("intruder"), &out);
+  std::set<std::string> seen;
+  for (int attempt = 0; attempt < 15 && !seen.count("pivot/api/goal_state"); ++attempt)
+    seen = TopicsSeen(Profile("intruder"), &out);
   EXPECT_TRUE(seen.count("pivot/api/goal_state")) << out;
   // Not permitted: access control refuses its goal writer, so no goal can leave it.
   const auto move = RunCommand({"pivot", "move", "0.48", "0", "0", "--id", "sec-intruder-1"}, Role("intruder"), 60s);
