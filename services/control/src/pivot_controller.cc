@@ -63,6 +63,10 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(step_trigger_distance, "step_trigger_distance");
   if (!(follow_distance > 0.0 && follow_distance <= 1.0))
     err << "ControllerOptions.follow_distance must be in (0, 1] m (is " << follow_distance << "); ";
+  if (!(std::isfinite(min_box_clearance) && min_box_clearance >= 0.0 &&
+        min_box_clearance < follow_distance))
+    err << "ControllerOptions.min_box_clearance must be in [0, follow_distance) m (is "
+        << min_box_clearance << "); ";
   if (!(step_trigger_yaw > 0.0 && step_trigger_yaw < M_PI))
     err << "ControllerOptions.step_trigger_yaw must be in (0, pi) rad (is " << step_trigger_yaw << "); ";
   if (!(std::isfinite(grasp_settle_time) && grasp_settle_time >= 0.0))
@@ -176,6 +180,7 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
       return fail("LoadPlan: step " + std::to_string(i) + " is not finite or beyond the stepper's limits");
   }
   pivot_geometry::SequencePrediction pred = PredictSequence(box, initial, steps);
+  std::vector<Eigen::Vector3d> step_goal;
   if (!pred.ok) return fail("LoadPlan: " + pred.error);
   {
     // Reach: walk the plan with the robot's mid-feet frame (plan steps and the D rule).
@@ -186,12 +191,23 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
     const Eigen::Vector3d gr = box.GraspPoint(true, options_.grasp_height);
     const Eigen::Vector3d gl = box.GraspPoint(false, options_.grasp_height);
     const auto& segs = pred.trajectory.segments();
+    // The plan's own steps, walked without the follow rule: where its author wants the feet.
+    Eigen::Vector3d goal(mid.x(), mid.y(), heading);
+    step_goal.resize(segs.size());
+    for (size_t i = 0; i < segs.size(); ++i) {
+      if (segs[i].step.type == StepType::kStep) {
+        goal.head<2>() += Eigen::Rotation2Dd(goal.z()) *
+                          Eigen::Vector2d(segs[i].step.distance_m, segs[i].step.lateral_m);
+        goal.z() += segs[i].step.turn_rad;
+      }
+      step_goal[i] = goal;
+    }
     for (size_t i = 0; i < segs.size(); ++i) {
       const pivot_geometry::Segment& sg = segs[i];
       if (sg.step.type == StepType::kStep) {
-        const Eigen::Rotation2Dd rot(heading);
-        mid += rot * Eigen::Vector2d(sg.step.distance_m, sg.step.lateral_m);
-        heading += sg.step.turn_rad;
+        const Eigen::Vector3d st = PlanStepTo(step_goal[i], box, sg.start_pose.Floor(), mid, heading);
+        mid += Eigen::Rotation2Dd(heading) * st.head<2>();
+        heading += st.z();
         continue;
       }
       const int n = std::max(2, static_cast<int>(std::ceil((sg.t_end - sg.t_start) / 0.05)));
@@ -217,6 +233,7 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
       Eigen::Vector3d st;
       if (options_.auto_step && !sg.end.inclined && !next_is_step &&
           FollowStep(sg.end_pose.Floor(), mid, heading, &st)) {
+        KeepBoxClearance(box, sg.end_pose.Floor(), mid, heading, &st);
         mid += Eigen::Rotation2Dd(heading) * st.head<2>();
         heading += st.z();
       }
@@ -224,6 +241,7 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
   }
   box_ = box;
   trajectory_ = std::move(pred.trajectory);
+  step_goal_ = std::move(step_goal);
   grasp_r_box_ = box.GraspPoint(true, options_.grasp_height);
   grasp_l_box_ = box.GraspPoint(false, options_.grasp_height);
   has_plan_ = true;
@@ -355,6 +373,33 @@ bool PivotController::FollowStep(const pivot_geometry::FloorPose& box, const Eig
   *step = Eigen::Vector3d(std::clamp(d.x(), -l, l), std::clamp(d.y(), -l, l),
                           turn ? std::clamp(yaw_error, -t, t) : 0.0);
   return true;
+}
+
+void PivotController::KeepBoxClearance(const pivot_geometry::BoxGeometry& geometry,
+                                       const pivot_geometry::FloorPose& box,
+                                       const Eigen::Vector2d& mid, double heading,
+                                       Eigen::Vector3d* step) const {
+  if (options_.min_box_clearance <= 0.0) return;
+  const Eigen::Vector2d ahead(std::cos(heading), std::sin(heading));
+  // Half the footprint's extent along the heading (support function of its rectangle).
+  const double rel = box.yaw - heading;
+  const double half =
+      0.5 * (std::abs(std::cos(rel)) * geometry.dx() + std::abs(std::sin(rel)) * geometry.dy());
+  const double near_side = (Eigen::Vector2d(box.x, box.y) - mid).dot(ahead) - half;
+  const double l = options_.stepper.max_step_length;
+  step->x() = std::clamp(std::min(step->x(), near_side - options_.min_box_clearance), -l, l);
+}
+
+Eigen::Vector3d PivotController::PlanStepTo(const Eigen::Vector3d& goal,
+                                            const pivot_geometry::BoxGeometry& geometry,
+                                            const pivot_geometry::FloorPose& box,
+                                            const Eigen::Vector2d& mid, double heading) const {
+  const Eigen::Vector2d d = Eigen::Rotation2Dd(-heading) * (goal.head<2>() - mid);
+  const double l = options_.stepper.max_step_length, t = options_.stepper.max_turn;
+  Eigen::Vector3d step(std::clamp(d.x(), -l, l), std::clamp(d.y(), -l, l),
+                       std::clamp(std::remainder(goal.z() - heading, 2.0 * M_PI), -t, t));
+  KeepBoxClearance(geometry, box, mid, heading, &step);
+  return step;
 }
 
 bool PivotController::StartStep(double forward, double lateral, double turn) {
@@ -505,8 +550,15 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_segment_ != idx) {
           step_segment_ = idx;
           t_next = segs[idx].t_start;
-          stepping = StartStep(segs[idx].step.distance_m, segs[idx].step.lateral_m,
-                               segs[idx].step.turn_rad);
+          // The plan's step goal, less what follow steps already walked; kept off the box as
+          // the hands measure it (or as planned before they do).
+          const Eigen::Vector2d mid =
+              0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
+          const pivot_geometry::FloorPose at =
+              box_measured_valid_ ? box_measured_.Floor() : segs[idx].start_pose.Floor();
+          const Eigen::Vector3d st = PlanStepTo(step_goal_[static_cast<std::size_t>(idx)], box_,
+                                                at, mid, targets_.heading);
+          stepping = StartStep(st.x(), st.y(), st.z());
           if (!stepping) Fault(message_, out);
         } else if (o.auto_step && prev >= 0 && auto_step_after_ != prev &&
                    segs[prev].step.type != StepType::kStep && !segs[prev].end.inclined &&
@@ -519,6 +571,9 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
               0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
           Eigen::Vector3d st;
           if (FollowStep(segs[prev].end_pose.Floor(), mid, targets_.heading, &st)) {
+            KeepBoxClearance(box_,
+                             box_measured_valid_ ? box_measured_.Floor() : segs[prev].end_pose.Floor(),
+                             mid, targets_.heading, &st);
             t_next = segs[prev].t_end;
             stepping = StartStep(st.x(), st.y(), st.z());
             if (!stepping) Fault(message_, out);

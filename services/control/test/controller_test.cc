@@ -41,6 +41,7 @@ struct Scene {
   BoxGeometry box{0.2, 0.35, 1.2};
   double grasp_height = 0.62;
   double force_noise_std = 0.0;  // N per axis, seeded; averaged over 20 samples as on the robot
+  std::vector<PivotStep> steps_after;  // plan items after Table 2 (replace the explicit step)
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -61,7 +62,11 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   std::normal_distribution<double> noise(0.0, scene.force_noise_std > 0 ? scene.force_noise_std : 1.0);
   ForceAverager avg_r, avg_l;
   std::vector<PivotStep> steps = pivot_geometry::PaperTable2Sequence();
-  if (explicit_step) steps.push_back(PivotStep::RobotStep(0.05, 0.0));
+  if (!scene.steps_after.empty()) {
+    steps.insert(steps.end(), scene.steps_after.begin(), scene.steps_after.end());
+  } else if (explicit_step) {
+    steps.push_back(PivotStep::RobotStep(0.05, 0.0));
+  }
   std::string why;
   EXPECT_TRUE(c.LoadPlan(box, FloorPose{box_x, 0.0, 0.0}, steps, &why)) << why;
   testing::KinematicPlant plant(m);
@@ -189,6 +194,35 @@ TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.0905856, 1e-3);
   EXPECT_LT(r.max_hand_error_step, 0.005);
   EXPECT_GT(r.min_com_margin_step, 0.01);
+}
+
+TEST(PivotController, PlanStepsLeadWhereThePlanSaysEvenAfterAFollowStep) {
+  // The box starts 0.06 m further than follow_distance: after the first primitive (+0.042 m) it
+  // is 0.10 m ahead of the wanted stance (> D), so the robot follows it on its own. The plan's
+  // explicit step (0.12 m from the stance it began at) is then what is left of that: 0.02 m, not
+  // another 0.12 m (which would put the shanks on the box).
+  Scene scene;
+  scene.steps_after = {PivotStep::RobotStep(0.12, 0.0)};
+  const RunStats r = RunPaperScene(0.44, 10.0, true, 8000, scene);
+  ASSERT_EQ(r.final_phase, Phase::kDone);
+  EXPECT_EQ(r.steps_done, 2);
+  EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.12, 1e-3);
+  EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.12, 1e-3);
+}
+
+TEST(PivotController, NoStepGoesNearerTheBoxThanTheClearance) {
+  // Two 0.1 m steps after Table 2 would leave the mid-feet 0.27 m behind the box centre, 0.17 m
+  // from its near side; the second is cut so that 0.22 m (min_box_clearance) remain.
+  Scene scene;
+  scene.steps_after = {PivotStep::RobotStep(0.1, 0.0), PivotStep::RobotStep(0.1, 0.0)};
+  const RunStats r = RunPaperScene(0.38, 10.0, true, 8000, scene);
+  ASSERT_EQ(r.final_phase, Phase::kDone);
+  EXPECT_EQ(r.steps_done, 2);
+  const double box_near_side = 0.38 + 0.0905856 - 0.1;
+  const double mid_x = 0.5 * (r.rf1.x() + r.lf1.x());
+  // The cut uses the box pose the hands measure (the pads' compression shifts it by mm).
+  EXPECT_GT(box_near_side - mid_x, ControllerOptions().min_box_clearance - 1e-3);
+  EXPECT_LT(box_near_side - mid_x, ControllerOptions().min_box_clearance + 0.01);
 }
 
 TEST(PivotController, OtherBoxAndGraspHeightWithNoisyAveragedForces) {

@@ -109,6 +109,12 @@ struct ControllerOptions {
   // D = 0.05 m, box 0.38 m ahead.
   bool auto_step = true;
   double follow_distance = 0.38;                   // [m], (0, 1]
+  // No step, planned or automatic, brings the mid-feet closer than this to the box's near side
+  // (along the heading): its forward part is cut back. When the waist leans over a support foot
+  // the shanks reach ~0.18 m ahead of the soles, and a shank pressing on the box turns it in the
+  // grasp about the pad axis (a 0.5 m goal run kicked the box bottom 6 cm forward). Default
+  // 0.22 m, [0, follow_distance); 0 disables. The paper's case keeps 0.28 m.
+  double min_box_clearance = 0.22;
   double step_trigger_yaw = 20.0 * M_PI / 180.0;   // [rad], (0, pi)
   // Deadman on the state stream: an input whose t does not advance, or advances by more than
   // this, faults (stale or lost robot state). Default 0.05 s (10 cycles). 0 disables.
@@ -242,6 +248,18 @@ class PivotController {
   // mid-feet `mid` and `heading`: true with (forward, lateral, turn) in *step when it steps.
   bool FollowStep(const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
                   double heading, Eigen::Vector3d* step) const;
+  // An explicit plan step: from mid-feet `mid` / `heading` to `goal` (x, y, heading: where the
+  // plan's own steps lead, see step_goal_), so that follow steps taken since the plan began are
+  // not walked twice; clamped to the stepper's limits and by KeepBoxClearance. Returns
+  // (forward, lateral, turn) in the robot frame now.
+  Eigen::Vector3d PlanStepTo(const Eigen::Vector3d& goal, const pivot_geometry::BoxGeometry& geometry,
+                             const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
+                             double heading) const;
+  // Cuts the forward part of `step` so that mid-feet stays min_box_clearance behind the near
+  // side of the box `geometry` at `box`.
+  void KeepBoxClearance(const pivot_geometry::BoxGeometry& geometry,
+                        const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
+                        double heading, Eigen::Vector3d* step) const;
 
   const robot_model::Model& model_;
   ControllerOptions options_;
@@ -259,6 +277,9 @@ class PivotController {
   bool has_plan_ = false;
   pivot_geometry::BoxGeometry box_{0.2, 0.35, 1.2};
   pivot_geometry::BoxTrajectory trajectory_;
+  // Per segment: mid-feet (x, y) and heading after it, walked from the stance at LoadPlan with
+  // the plan's explicit steps only (the plan's intent); read for kStep segments.
+  std::vector<Eigen::Vector3d> step_goal_;
   Eigen::Vector3d grasp_r_box_ = Eigen::Vector3d::Zero(), grasp_l_box_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d hand_r_box_ = Eigen::Matrix3d::Identity(), hand_l_box_ = Eigen::Matrix3d::Identity();
 
