@@ -1,5 +1,6 @@
 #include "pivot/operator_gateway/executive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -37,6 +38,7 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
   } positive[] = {{"goal_time_limit_s", goal_time_limit_s},
                   {"status_silence_sim_s", status_silence_sim_s},
                   {"status_silence_wall_s", status_silence_wall_s},
+                  {"robot_silence_wall_s", robot_silence_wall_s},
                   {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s},
                   {"reset_timeout_wall_s", reset_timeout_wall_s},
                   {"min_base_height_m", min_base_height_m},
@@ -142,6 +144,13 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
     tracker_.Reject(goal.goal_id, v.reason, box_, &out->updates);
     return;
   }
+  std::string who;
+  if (EStopEngaged(&who)) {
+    tracker_.Reject(goal.goal_id,
+                    "the e-stop is engaged by " + who + "; release it (pivot/safety/estop) before sending goals",
+                    box_, &out->updates);
+    return;
+  }
   const std::uint32_t planned =
       static_cast<std::uint32_t>(v.plan.summary.primitives + v.plan.summary.robot_steps);
   const auto preempted = tracker_.Accept(goal.goal_id, box_, planned, &out->updates);
@@ -151,6 +160,7 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
   goal_ = goal;
   position_tolerance_ = v.position_tolerance;
   yaw_tolerance_ = v.yaw_tolerance;
+  goal_wall_ = wall_s;
   goal_start_known_ = have_status_;
   goal_start_stamp_ = have_status_ ? status_.stamp : 0.0;
   cycle_count_ = 0;
@@ -333,6 +343,7 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
 void Executive::OnRobotStamp(double stamp, double wall_s, Actions* out) {
   robot_stamp_ = stamp;
   have_robot_stamp_ = true;
+  robot_wall_ = wall_s;
   if (!tracker_.active() || state_ != State::kRunning || !have_status_) return;
   if (stamp - status_.stamp > options_.status_silence_sim_s) {
     Abort(Fmt("the controller's status went silent for %.1f s of sim time while it ran the plan",
@@ -340,11 +351,51 @@ void Executive::OnRobotStamp(double stamp, double wall_s, Actions* out) {
           true, out);
     return;
   }
-  (void)wall_s;
+}
+
+bool Executive::CheckRobotSilence(double wall_s, Actions* out) {
+  // From the goal's acceptance if the robot has not spoken since (or ever).
+  const double since = have_robot_stamp_ ? std::max(robot_wall_, goal_wall_) : goal_wall_;
+  const double silent = wall_s - since;
+  if (silent <= options_.robot_silence_wall_s) return false;
+  const double periods = std::round(silent / 0.005);
+  if (have_robot_stamp_) {
+    Abort(Fmt("the robot went silent: no robot state (pivot/robot/state, from the robot gateway hrp2_gateway) "
+              "for %.1f s of wall time (%.0f periods of 5 ms); its last state was at sim time %.3f s",
+              silent, periods, robot_stamp_),
+          true, out);
+  } else {
+    Abort(Fmt("no robot: no robot state (pivot/robot/state, from the robot gateway hrp2_gateway) in %.1f s of "
+              "wall time since the goal was accepted",
+              silent),
+          true, out);
+  }
+  return true;
+}
+
+bool Executive::EStopEngaged(std::string* who) const {
+  for (const auto& [source, e] : estops_) {
+    if (!e.first) continue;
+    if (who) *who = "'" + source + "'" + (e.second.empty() ? std::string() : " (" + e.second + ")");
+    return true;
+  }
+  return false;
+}
+
+void Executive::OnEStop(const std::string& source, bool engaged, const std::string& reason, double,
+                        Actions* out) {
+  estops_[source] = {engaged, reason};
+  if (!engaged || !tracker_.active()) return;
+  // The robot gateway holds the robot itself; COMMAND_HOLD stops the controller's sequence so
+  // that nothing runs on when the e-stop is released.
+  Abort("e-stop engaged by '" + source + "'" + (reason.empty() ? std::string() : ": " + reason) +
+            "; the robot holds where it is. Release the e-stop and send a new goal to go on",
+        true, out);
 }
 
 void Executive::OnWallTick(double wall_s, Actions* out) {
   if (!tracker_.active()) return;
+  if (CheckRobotSilence(wall_s, out)) return;
   switch (state_) {
     case State::kAwaitResult:
       if (wall_s - state_wall_ > options_.plan_answer_timeout_wall_s) {

@@ -8,8 +8,14 @@
 //   reads  pivot/control/plan_result (PlanResult, event)
 //   writes pivot/control/command (ControlCommand, event): hold on cancel, reset before a plan
 //   reads  pivot/control/status (ControlStatus, stream): phase, box estimate, waist pose
-//   reads  pivot/robot/state (RobotState, stream): its stamp only (sim-time deadman)
+//   reads  pivot/robot/state (RobotState, stream): its stamp only (sim-time deadman; its
+//          silence in wall time aborts the goal naming the robot)
+//   reads  pivot/safety/estop (EStop, latched): engaged -> the active goal ABORTED, new goals
+//          REJECTED until every source released it
 // Never pivot/sim/ground_truth.
+//
+// Every reader decodes through Tolerant<> (tolerant_type.h): a sample of garbage bytes is
+// dropped and counted (heartbeat counter `undecodable_samples`), never thrown into Fast DDS.
 //
 // Threads: DDS listener threads only copy what arrives into an inbox (a FIFO for goals, cancels
 // and plan results; one latest-value slot each for status and robot stamp) and wake the
@@ -31,10 +37,13 @@
 #include <pivot_idl/operator_apiPubSubTypes.h>
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
+#include <pivot_idl/safety.h>
+#include <pivot_idl/safetyPubSubTypes.h>
 
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/service.h"
 #include "pivot/operator_gateway/idl_adapters.h"
+#include "pivot/operator_gateway/tolerant_type.h"
 
 namespace {
 
@@ -53,7 +62,12 @@ constexpr std::size_t kKeptGoalInstances = 8;
 struct CancelEvent {
   std::string goal_id;
 };
-using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer>;
+struct EStopEvent {
+  std::string source;
+  bool engaged = false;
+  std::string reason;
+};
+using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer, EStopEvent>;
 
 class OperatorGateway : public Service {
  public:
@@ -66,16 +80,20 @@ class OperatorGateway : public Service {
     state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", og::kGoalStateProfile);
     plan_writer_ = &node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", profile::kLatched);
     command_writer_ = &node.CreateWriter<ctl::ControlCommandPubSubType>("pivot/control/command", profile::kEvent);
-    node.CreateReader<api::MoveBoxGoalPubSubType>(
+    node.CreateReader<og::Tolerant<api::MoveBoxGoalPubSubType>>(
         "pivot/api/goal", og::kGoalProfile,
         [this](const api::MoveBoxGoal& g, const SampleMeta&) { Push(og::FromIdl(g)); });
-    node.CreateReader<api::CancelGoalPubSubType>(
+    node.CreateReader<og::Tolerant<api::CancelGoalPubSubType>>(
         "pivot/api/cancel", og::kGoalProfile,
         [this](const api::CancelGoal& c, const SampleMeta&) { Push(CancelEvent{c.goal_id().to_string()}); });
-    node.CreateReader<ctl::PlanResultPubSubType>(
+    node.CreateReader<og::Tolerant<pivot::safety::EStopPubSubType>>(
+        "pivot/safety/estop", profile::kLatched, [this](const pivot::safety::EStop& e, const SampleMeta&) {
+          Push(EStopEvent{e.source().to_string(), e.engaged(), e.reason().to_string()});
+        });
+    node.CreateReader<og::Tolerant<ctl::PlanResultPubSubType>>(
         "pivot/control/plan_result", profile::kEvent,
         [this](const ctl::PlanResult& r, const SampleMeta&) { Push(og::FromIdl(r)); });
-    node.CreateReader<ctl::ControlStatusPubSubType>(
+    node.CreateReader<og::Tolerant<ctl::ControlStatusPubSubType>>(
         "pivot/control/status", profile::kStream,
         [this](const ctl::ControlStatus& s, const SampleMeta&) {
           og::ControlSnapshot snap = og::FromIdl(s);  // outside the lock
@@ -86,7 +104,7 @@ class OperatorGateway : public Service {
           }
           cv_.notify_one();
         });
-    node.CreateReader<pivot::robot::RobotStatePubSubType>(
+    node.CreateReader<og::Tolerant<pivot::robot::RobotStatePubSubType>>(
         "pivot/robot/state", profile::kStream,
         [this](const pivot::robot::RobotState& s, const SampleMeta&) {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -96,6 +114,7 @@ class OperatorGateway : public Service {
     goals_ = &context.counters.Get("goals");
     rejected_ = &context.counters.Get("goals_rejected");
     plans_ = &context.counters.Get("plans_sent");
+    undecodable_ = &context.counters.Get("undecodable_samples");
     context.set_detail("idle");
   }
 
@@ -135,6 +154,14 @@ class OperatorGateway : public Service {
           executive_.OnCancel(c->goal_id, wall, &actions);
         } else if (auto* r = std::get_if<og::PlanAnswer>(&e)) {
           executive_.OnPlanResult(*r, wall, &actions);
+        } else if (auto* x = std::get_if<EStopEvent>(&e)) {
+          if (x->engaged) {
+            spdlog::warn("e-stop engaged by '{}': {}", x->source, x->reason);
+          } else {
+            spdlog::warn("e-stop released by '{}'", x->source);
+          }
+          executive_.OnEStop(x->source, x->engaged, x->reason, wall, &actions);
+          context.set_detail(executive_.EStopEngaged() ? "e-stop engaged" : "idle");
         }
         Publish(context, &actions);
       }
@@ -144,6 +171,7 @@ class OperatorGateway : public Service {
       executive_.OnWallTick(Wall(), &actions);
       Publish(context, &actions);
       context.loop.EndCycle();
+      ReportUndecodable();
     }
     return 0;
   }
@@ -154,6 +182,18 @@ class OperatorGateway : public Service {
   }
 
  private:
+  // Garbage samples dropped by the Tolerant<> readers: on the heartbeat, and logged at most once
+  // a second (a flood must not turn into a flood of log lines).
+  void ReportUndecodable() {
+    const std::uint64_t n = og::UndecodableSamples().load(std::memory_order_relaxed);
+    undecodable_->store(n);
+    if (n != undecodable_logged_ && Wall() - undecodable_log_wall_ >= 1.0) {
+      spdlog::warn("{} samples that do not decode dropped so far (garbage on a topic this gateway reads)", n);
+      undecodable_logged_ = n;
+      undecodable_log_wall_ = Wall();
+    }
+  }
+
   double Wall() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
 
   void Push(Event e) {
@@ -227,6 +267,9 @@ class OperatorGateway : public Service {
   std::atomic<std::uint64_t>* goals_ = nullptr;
   std::atomic<std::uint64_t>* rejected_ = nullptr;
   std::atomic<std::uint64_t>* plans_ = nullptr;
+  std::atomic<std::uint64_t>* undecodable_ = nullptr;
+  std::uint64_t undecodable_logged_ = 0;
+  double undecodable_log_wall_ = -1e9;
   std::uint64_t command_seq_ = 0;
   std::deque<std::string> kept_;
 
@@ -263,6 +306,9 @@ int main(int argc, char** argv) {
   app.add_option("--cycle-primitives", options.cycle_primitives, "pivot primitives per closed-loop cycle (2)");
   app.add_option("--status-timeout", options.status_silence_wall_s,
                  "wall seconds without controller status while a plan runs before the goal aborts (2)");
+  app.add_option("--robot-timeout", options.robot_silence_wall_s,
+                 "wall seconds without robot state while a goal is active before it aborts naming the robot "
+                 "(1 = 200 periods of 5 ms)");
   double max_rotate_deg = options.validation.planner.max_rotate_rad * 180.0 / M_PI;
   app.add_option("--max-rotate-deg", max_rotate_deg, "largest |beta| of one primitive, deg (paper: 15)");
   CLI11_PARSE(app, argc, argv);

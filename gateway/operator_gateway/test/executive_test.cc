@@ -355,3 +355,79 @@ TEST(Executive, RejectsBadOptions) {
   o.executing_period_s = 1.0;
   EXPECT_THROW(og::Executive(og::GatewayModel(), o, pg::FloorPose{}), std::invalid_argument);
 }
+
+// The robot gateway dies: no robot state and no status; the goal is ABORTED naming the robot
+// once robot_silence_wall_s of wall time passed, with a HOLD for the controller.
+TEST(Executive, SilentRobotAbortsNamingTheRobot) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("robot-dies", 0.88, 0.0, 0.0);
+  og::PlanAnswer ans;
+  ans.plan_id = m.plans().back().plan_id;
+  ans.accepted = true;
+  og::Actions act;
+  m.exec().OnPlanResult(ans, m.wall_, &act);
+  m.Take(act);
+  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, ans.plan_id);
+  const double last = m.wall_;
+  // 0.9 s of silence: still running.
+  for (int i = 1; i <= 18; ++i) {
+    og::Actions a;
+    m.exec().OnWallTick(last + 0.05 * i, &a);
+    m.Take(a);
+  }
+  ASSERT_TRUE(m.exec().tracker().active());
+  // Past 1 s: aborted, and the reason names the robot.
+  for (int i = 19; i <= 22; ++i) {
+    og::Actions a;
+    m.exec().OnWallTick(last + 0.05 * i, &a);
+    m.Take(a);
+  }
+  ASSERT_FALSE(m.exec().tracker().active());
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("the robot went silent"), std::string::npos) << m.updates().back().reason;
+  EXPECT_NE(m.updates().back().reason.find("hrp2_gateway"), std::string::npos) << m.updates().back().reason;
+  EXPECT_EQ(m.commands().back().kind, og::CommandKind::kHold);
+}
+
+// E-stop: the running goal ABORTED naming the source, new goals REJECTED while engaged, accepted
+// (after a controller reset) once released.
+TEST(Executive, EStopAbortsTheGoalAndRefusesGoalsUntilReleased) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.Goal("stopped", 0.88, 0.0, 0.0);
+  og::PlanAnswer ans;
+  ans.plan_id = m.plans().back().plan_id;
+  ans.accepted = true;
+  og::Actions a;
+  m.exec().OnPlanResult(ans, m.wall_, &a);
+  m.Take(a);
+  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, ans.plan_id);
+  m.exec().OnEStop("pendant", true, "operator pressed the button", m.wall_, &a);
+  m.Take(a);
+  ASSERT_FALSE(m.exec().tracker().active());
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("e-stop engaged by 'pendant': operator pressed the button"),
+            std::string::npos)
+      << m.updates().back().reason;
+  EXPECT_EQ(m.commands().back().kind, og::CommandKind::kHold);
+  EXPECT_TRUE(m.exec().EStopEngaged());
+  // A valid goal while engaged: REJECTED, nothing sent.
+  const std::size_t plans = m.plans().size(), commands = m.commands().size();
+  m.Goal("while-stopped", 0.88, 0.0, 0.0);
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kRejected);
+  EXPECT_NE(m.updates().back().reason.find("e-stop is engaged by 'pendant'"), std::string::npos)
+      << m.updates().back().reason;
+  EXPECT_EQ(m.plans().size(), plans);
+  EXPECT_EQ(m.commands().size(), commands);
+  // Another source releasing does not release 'pendant'.
+  m.exec().OnEStop("other", false, "", m.wall_, &a);
+  EXPECT_TRUE(m.exec().EStopEngaged());
+  m.exec().OnEStop("pendant", false, "", m.wall_, &a);
+  m.Take(a);
+  EXPECT_FALSE(m.exec().EStopEngaged());
+  m.Status(Phase::kIdle, "", -1, "held by command");
+  m.Goal("after", 0.88, 0.0, 0.0);
+  EXPECT_EQ(m.StatusesOf("after"), std::vector<GoalStatus>{GoalStatus::kAccepted});
+  EXPECT_EQ(m.commands().back().kind, og::CommandKind::kReset);
+}

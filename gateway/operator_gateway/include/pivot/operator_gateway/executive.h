@@ -13,6 +13,11 @@
 // goal's time limit (sim time) or a planner failure. Cancel and preemption: COMMAND_HOLD (the
 // controller's stable hold), CANCELED; a COMMAND_RESET goes out before the next plan.
 //
+// Faults (tests/faults): the robot's state silent for robot_silence_wall_s of wall time while a
+// goal is active -> ABORTED naming the silent robot (and COMMAND_HOLD); an e-stop engaged by any
+// source (pivot/safety/estop) -> the active goal ABORTED naming the source, and every new goal
+// REJECTED until all sources released it (the robot gateway holds the robot itself).
+//
 // Time: sim time is ControlStatus.stamp / RobotState.stamp (the mesh clock; lockstep runs are not
 // wall-clock); wall time only for the silence deadman and the EXECUTING rate (>= 2 Hz of both).
 //
@@ -21,6 +26,7 @@
 // pose of the moment while one runs). The ground truth is never used.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,6 +114,14 @@ struct ExecutiveOptions {
   double max_base_tilt_rad = 0.7854;  // 45 deg
   // EXECUTING updates at least this often in wall time and in sim time [s] (>= 2 Hz: 0.25 s).
   double executing_period_s = 0.25;
+  // No robot state at all (pivot/robot/state) for this long of wall time while a goal is active:
+  // ABORTED naming the robot [s]. Default 1.0 s = 200 periods of 5 ms. Wall time because a dead
+  // robot gateway stops the mesh clock itself; 200 periods and not 3 because this is the
+  // operator's verdict, not the safety hold (the robot's own deadman holds after 10 periods in
+  // realtime, the controller's after 3): a lockstep robot re-sends its waiting state every
+  // 200 ms, so 1 s is five missed re-sends, and a loaded 2-core machine can stall a process for
+  // a few hundred ms without anything being dead.
+  double robot_silence_wall_s = 1.0;
   // Most cycles one goal may take before it is aborted as not converging.
   int max_cycles = 200;
   bool IsValid(std::string* why) const;
@@ -127,6 +141,10 @@ class Executive {
   void OnRobotStamp(double stamp, double wall_s, Actions* out);
   // Called at least every ~50 ms of wall time.
   void OnWallTick(double wall_s, Actions* out);
+  // An EStop sample (pivot/safety/estop): `source` engaged or released it.
+  void OnEStop(const std::string& source, bool engaged, const std::string& reason, double wall_s, Actions* out);
+  // Whether any source has the e-stop engaged; `who` gets "'source' (reason)" of one of them.
+  bool EStopEngaged(std::string* who = nullptr) const;
 
   // Latest estimated box pose and robot stance (what validation and planning use).
   const pg::FloorPose& box_pose() const { return box_; }
@@ -147,6 +165,7 @@ class Executive {
   bool WithinTolerance() const;
   std::uint32_t StepsDoneNow() const;
   void UpdateBoxFromStatus(const ControlSnapshot& s);
+  bool CheckRobotSilence(double wall_s, Actions* out);
 
   GatewayModel model_;
   ExecutiveOptions options_;
@@ -159,6 +178,10 @@ class Executive {
   double status_wall_ = 0.0;
   double robot_stamp_ = 0.0;
   bool have_robot_stamp_ = false;
+  double robot_wall_ = 0.0;        // wall time of the latest robot state
+  double goal_wall_ = 0.0;         // wall time the active goal was accepted
+  // E-stop sources and their latest word: engaged, reason.
+  std::map<std::string, std::pair<bool, std::string>> estops_;
 
   // The active goal.
   State state_ = State::kNone;

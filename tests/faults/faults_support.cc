@@ -1,0 +1,307 @@
+#include "faults_support.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unistd.h>
+
+#include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/estimator.h>
+#include <pivot_idl/estimatorPubSubTypes.h>
+#include <pivot_idl/operator_apiPubSubTypes.h>
+#include <pivot_idl/robot.h>
+#include <pivot_idl/robotPubSubTypes.h>
+#include <pivot_idl/safety.h>
+#include <pivot_idl/safetyPubSubTypes.h>
+
+#include "pivot/mesh/profiles.h"
+#include "pivot/operator_gateway/idl_adapters.h"
+
+namespace pivot::faults_test {
+
+namespace api = pivot::api;
+namespace ctl = pivot::control;
+using pivot::testing::WaitUntil;
+namespace prof = pivot::mesh::profile;
+
+// At most this many robot states are kept (200 s of sim time).
+constexpr std::size_t kMaxStates = 40000;
+
+Watcher::Watcher(int domain, const std::string& name, Options options)
+    : options_(options), node_(pivot::mesh::Node::Options::For(name, domain)) {
+  pivot::operator_gateway::LoadOperatorProfiles();
+  if (options_.goal_endpoints) {
+    goal_writer_ = &node_.CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", pivot::operator_gateway::kGoalProfile);
+    cancel_writer_ =
+        &node_.CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", pivot::operator_gateway::kGoalProfile);
+    state_reader_ = &node_.CreateReader<api::GoalStatePubSubType>(
+        "pivot/api/goal_state", pivot::operator_gateway::kGoalStateProfile,
+        [this](const api::GoalState& s, const pivot::mesh::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          states_.push_back(s);
+        });
+  }
+  estop_writer_ = &node_.CreateWriter<pivot::safety::EStopPubSubType>("pivot/safety/estop", prof::kLatched);
+  node_.CreateReader<ctl::ControlStatusPubSubType>(
+      "pivot/control/status", prof::kStream, [this](const ctl::ControlStatus& s, const pivot::mesh::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_ = s;
+        ++status_count_;
+      });
+  node_.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
+      "pivot/estimator/object", prof::kStream,
+      [this](const pivot::estimator::ObjectEstimate&, const pivot::mesh::SampleMeta& meta) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++estimates_;
+        latest_estimate_writer_ = std::string(meta.publisher_guid);
+        estimate_writers_.insert(latest_estimate_writer_);
+      });
+  if (!options_.robot) return;
+  node_.CreateReader<pivot::robot::RobotStatePubSubType>(
+      "pivot/robot/state", prof::kStream, [this](const pivot::robot::RobotState& s, const pivot::mesh::SampleMeta&) {
+        StateSample x;
+        x.step = s.step();
+        x.stamp = s.stamp();
+        for (int i = 0; i < 30; ++i) x.q[static_cast<std::size_t>(i)] = s.q()[i];
+        x.holding = s.holding();
+        x.rejects = s.command_rejects();
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!robot_.empty() && robot_.back().step == x.step) return;  // a re-sent waiting state
+        if (robot_.size() < kMaxStates) robot_.push_back(x);
+      });
+  node_.CreateReader<pivot::robot::JointCommandPubSubType>(
+      "pivot/robot/command", prof::kStream,
+      [this](const pivot::robot::JointCommand& c, const pivot::mesh::SampleMeta&) {
+        std::array<double, 30> q{};
+        for (int i = 0; i < 30; ++i) q[static_cast<std::size_t>(i)] = c.q()[i];
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (commands_.size() < kMaxStates) commands_[c.step()] = q;
+      });
+  node_.CreateReader<pivot::robot::GroundTruthPubSubType>(
+      "pivot/sim/ground_truth", prof::kStream,
+      [this](const pivot::robot::GroundTruth& t, const pivot::mesh::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        have_truth_ = true;
+        fell_ = fell_ || t.fell();
+        truth_base_z_ = t.base().position().z();
+      });
+}
+
+bool Watcher::Ready(bool need_gateway) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (status_count_ <= 20) return false;
+  if (options_.robot && !have_truth_) return false;
+  if (need_gateway && options_.goal_endpoints) {
+    return goal_writer_->MatchedReaders() > 0 && cancel_writer_->MatchedReaders() > 0 &&
+           state_reader_->MatchedWriters() > 0;
+  }
+  return true;
+}
+
+bool Watcher::GatewayMatched() const {
+  return options_.goal_endpoints && goal_writer_->MatchedReaders() > 0 && cancel_writer_->MatchedReaders() > 0 &&
+         state_reader_->MatchedWriters() > 0;
+}
+
+void Watcher::Send(const std::string& id, double x, double y, double yaw, double tol, double yaw_tol) {
+  api::MoveBoxGoal g;
+  g.goal_id(id);
+  g.target().x(x);
+  g.target().y(y);
+  g.target().yaw(yaw);
+  g.position_tolerance(tol);
+  g.yaw_tolerance(yaw_tol);
+  SendGoal(g);
+}
+
+void Watcher::SendGoal(const api::MoveBoxGoal& goal) {
+  static_cast<pivot::mesh::Writer<api::MoveBoxGoalPubSubType>*>(goal_writer_)->Write(goal);
+}
+
+void Watcher::Cancel(const std::string& id) {
+  api::CancelGoal c;
+  c.goal_id(id);
+  static_cast<pivot::mesh::Writer<api::CancelGoalPubSubType>*>(cancel_writer_)->Write(c);
+}
+
+void Watcher::EStop(bool engaged, const std::string& reason, const std::string& source) {
+  pivot::safety::EStop e;
+  e.source(source);
+  e.engaged(engaged);
+  e.reason(reason);
+  static_cast<pivot::mesh::Writer<pivot::safety::EStopPubSubType>*>(estop_writer_)->Write(e);
+}
+
+std::vector<api::GoalState> Watcher::StatesOf(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<api::GoalState> out;
+  for (const auto& s : states_)
+    if (s.goal_id().to_string() == id) out.push_back(s);
+  return out;
+}
+
+std::optional<api::GoalState> Watcher::Find(const std::string& id, api::GoalStatus status, std::size_t from) const {
+  const auto all = StatesOf(id);
+  for (std::size_t i = from; i < all.size(); ++i)
+    if (all[i].status() == status) return all[i];
+  return std::nullopt;
+}
+
+bool Watcher::WaitFor(const std::string& id, api::GoalStatus status, std::chrono::milliseconds timeout,
+                      std::size_t from) const {
+  return WaitUntil([&] { return Find(id, status, from).has_value(); }, timeout);
+}
+
+namespace {
+bool IsTerminal(api::GoalStatus s) {
+  return s == api::GOAL_SUCCEEDED || s == api::GOAL_ABORTED || s == api::GOAL_CANCELED;
+}
+}  // namespace
+
+std::optional<api::GoalState> Watcher::Terminal(const std::string& id) const {
+  for (const auto& s : StatesOf(id))
+    if (IsTerminal(s.status())) return s;
+  return std::nullopt;
+}
+
+int Watcher::TerminalCount(const std::string& id) const {
+  int n = 0;
+  for (const auto& s : StatesOf(id)) n += IsTerminal(s.status());
+  return n;
+}
+
+ctl::ControlStatus Watcher::Status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return status_;
+}
+
+long Watcher::StatusCount() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return status_count_;
+}
+
+std::vector<StateSample> Watcher::States() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_;
+}
+
+std::optional<StateSample> Watcher::LatestState() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (robot_.empty()) return std::nullopt;
+  return robot_.back();
+}
+
+double Watcher::LatestStamp() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!robot_.empty()) return robot_.back().stamp;
+  return status_.stamp();
+}
+
+std::optional<std::array<double, 30>> Watcher::CommandOf(std::uint64_t step) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = commands_.find(step);
+  if (it == commands_.end()) return std::nullopt;
+  return it->second;
+}
+
+bool Watcher::Fell() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fell_;
+}
+
+double Watcher::TruthBaseZ() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return truth_base_z_;
+}
+
+long Watcher::EstimateCount() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return estimates_;
+}
+
+std::set<std::string> Watcher::EstimateWriters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return estimate_writers_;
+}
+
+std::string Watcher::LatestEstimateWriter() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return latest_estimate_writer_;
+}
+
+bool Watcher::WaitSim(double dt, std::chrono::milliseconds timeout) const {
+  const double t0 = LatestStamp();
+  return WaitUntil([&] { return LatestStamp() >= t0 + dt; }, timeout);
+}
+
+bool Watcher::WaitPhase(ctl::ControlPhase phase, std::chrono::milliseconds timeout) const {
+  return WaitUntil([&] { return Status().phase() == phase; }, timeout);
+}
+
+Mesh::Mesh(const std::string& tag) : dir_(pivot::testing::MakeTempDir("pivot_faults_" + tag)) {}
+
+pivot::testing::Subprocess& Mesh::Start(std::vector<std::string> argv, const std::string& name) {
+  const std::string key = name.empty() ? argv[0] : name;
+  const std::string log = dir_ + "/" + key + ".log";
+  procs_[key] = std::make_unique<pivot::testing::Subprocess>(
+      std::move(argv), std::vector<std::pair<std::string, std::string>>{}, log);
+  if (std::find(order_.begin(), order_.end(), key) == order_.end()) order_.push_back(key);
+  return *procs_[key];
+}
+
+void Mesh::StartScene(int domain, bool estimator) {
+  const std::string d = std::to_string(domain);
+  Start({"hrp2_gateway", "--domain", d, "--mode", "lockstep", "--seed", "1", "--force-noise", "0.5", "--box-size",
+         "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction", "0.5"});
+  Start({"pivot_control", "--domain", d});
+  if (estimator && access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) == 0)
+    Start({"pivot_estimator", "--domain", d});
+  Start({"operator_gateway", "--domain", d, "--box-size", "0.2", "0.35", "1.2", "--box-pose", "0.38", "0", "0",
+         "--box-mass", "3"});
+}
+
+pivot::testing::Subprocess& Mesh::Get(const std::string& name) { return *procs_.at(name); }
+
+bool Mesh::Running(const std::string& name) {
+  auto& p = Get(name);
+  if (!p.running()) return false;
+  p.Wait(std::chrono::milliseconds(0));  // reap if it ended
+  return p.running();
+}
+
+std::string Mesh::LogOf(const std::string& name) const {
+  const auto it = procs_.find(name);
+  return it == procs_.end() ? std::string() : it->second->Output();
+}
+
+std::string Mesh::Logs() const {
+  std::string all;
+  for (const auto& name : order_) {
+    const std::string out = LogOf(name);
+    all += "---- " + name + "\n" + out.substr(out.size() > 5000 ? out.size() - 5000 : 0);
+  }
+  return all + "\n(logs in " + dir_ + ")";
+}
+
+double MaxStepChange(const std::vector<StateSample>& states, std::uint64_t from_step, std::uint64_t to_step,
+                     int* joint) {
+  double worst = 0.0;
+  for (std::size_t k = 1; k < states.size(); ++k) {
+    const auto& a = states[k - 1];
+    const auto& b = states[k];
+    if (b.step != a.step + 1 || a.step < from_step || b.step > to_step) continue;
+    for (int i = 0; i < 30; ++i) {
+      const double d = std::abs(b.q[static_cast<std::size_t>(i)] - a.q[static_cast<std::size_t>(i)]);
+      if (d > worst) {
+        worst = d;
+        if (joint) *joint = i;
+      }
+    }
+  }
+  return worst;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace pivot::faults_test

@@ -1,0 +1,133 @@
+#pragma once
+// What the fault tests share: the test's DDS presence on the mesh (operator endpoints, an e-stop
+// writer, read-only views of controller status, robot state, joint commands, estimates and
+// simulator truth) and the mesh's processes by name. Ground truth is read HERE, by the test, to
+// check that the robot did not fall; the services never read it.
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/operator_api.h>
+
+#include "pivot/mesh/node.h"
+#include "pivot/testing/subprocess.h"
+
+namespace pivot::faults_test {
+
+// Every fault test runs on this one domain, one test at a time (CTest RESOURCE_LOCK): tests/README
+// gives 70-72 and 74-79 to the console and Cyclone tests, 73 is the free one of the 70s.
+constexpr int kDomain = 73;
+
+struct StateSample {
+  std::uint64_t step = 0;
+  double stamp = 0.0;
+  std::array<double, 30> q{};
+  bool holding = false;
+  std::uint64_t rejects = 0;
+};
+
+class Watcher {
+ public:
+  struct Options {
+    bool goal_endpoints = true;  // goal/cancel writers and the goal_state reader
+    bool robot = true;           // robot state, commands, truth
+  };
+  Watcher(int domain, const std::string& name, Options options);
+  explicit Watcher(int domain, const std::string& name = "faults_test") : Watcher(domain, name, Options()) {}
+
+  // Status flowing, truth seen, the gateway's API endpoints matched (when asked for).
+  bool Ready(bool need_gateway = true) const;
+  // The gateway's goal, cancel and goal_state endpoints matched ours.
+  bool GatewayMatched() const;
+
+  void Send(const std::string& id, double x, double y, double yaw, double tol = 0.0, double yaw_tol = 0.0);
+  void SendGoal(const pivot::api::MoveBoxGoal& goal);
+  void Cancel(const std::string& id);
+  void EStop(bool engaged, const std::string& reason, const std::string& source = "faults_test");
+
+  std::vector<pivot::api::GoalState> StatesOf(const std::string& id) const;
+  std::optional<pivot::api::GoalState> Find(const std::string& id, pivot::api::GoalStatus status,
+                                            std::size_t from = 0) const;
+  bool WaitFor(const std::string& id, pivot::api::GoalStatus status, std::chrono::milliseconds timeout,
+               std::size_t from = 0) const;
+  // The id's terminal state, if it has one.
+  std::optional<pivot::api::GoalState> Terminal(const std::string& id) const;
+  int TerminalCount(const std::string& id) const;
+
+  pivot::control::ControlStatus Status() const;
+  long StatusCount() const;
+  // Robot state samples in arrival order (re-sent states included once per step).
+  std::vector<StateSample> States() const;
+  std::optional<StateSample> LatestState() const;
+  double LatestStamp() const;
+  // Joint command of `step`, if seen.
+  std::optional<std::array<double, 30>> CommandOf(std::uint64_t step) const;
+  bool Fell() const;
+  double TruthBaseZ() const;
+  // Estimates (pivot/estimator/object): count and the distinct writers they came from.
+  long EstimateCount() const;
+  std::set<std::string> EstimateWriters() const;
+  std::string LatestEstimateWriter() const;
+
+  bool WaitSim(double dt, std::chrono::milliseconds timeout) const;
+  bool WaitPhase(pivot::control::ControlPhase phase, std::chrono::milliseconds timeout) const;
+
+  pivot::mesh::Node& node() { return node_; }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<pivot::api::GoalState> states_;
+  pivot::control::ControlStatus status_;
+  long status_count_ = 0;
+  std::vector<StateSample> robot_;
+  std::map<std::uint64_t, std::array<double, 30>> commands_;
+  bool have_truth_ = false, fell_ = false;
+  double truth_base_z_ = 0.0;
+  long estimates_ = 0;
+  std::set<std::string> estimate_writers_;
+  std::string latest_estimate_writer_;
+  Options options_;
+  pivot::mesh::Node node_;
+  pivot::mesh::WriterBase* goal_writer_ = nullptr;
+  pivot::mesh::WriterBase* cancel_writer_ = nullptr;
+  pivot::mesh::WriterBase* estop_writer_ = nullptr;
+  pivot::mesh::ReaderBase* state_reader_ = nullptr;
+};
+
+// The mesh's processes by name; logs in one fresh folder. Destruction SIGKILLs what still runs.
+class Mesh {
+ public:
+  explicit Mesh(const std::string& tag);
+  // Starts argv[0] under `name` (default: argv[0]).
+  pivot::testing::Subprocess& Start(std::vector<std::string> argv, const std::string& name = "");
+  // The scene of tests/operator_gateway: hrp2_gateway (lockstep, the paper's box at 0.38 m),
+  // pivot_control, optionally pivot_estimator, operator_gateway.
+  void StartScene(int domain, bool estimator);
+  pivot::testing::Subprocess& Get(const std::string& name);
+  bool Running(const std::string& name);
+  std::string Logs() const;
+  std::string LogOf(const std::string& name) const;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  std::vector<std::string> order_;
+  std::map<std::string, std::unique_ptr<pivot::testing::Subprocess>> procs_;
+};
+
+// Largest |q_i(k+1) - q_i(k)| over consecutive steps of `states` with step >= from_step (pairs
+// with a missing step between them are skipped). Sets *joint to the joint index.
+double MaxStepChange(const std::vector<StateSample>& states, std::uint64_t from_step, std::uint64_t to_step,
+                     int* joint = nullptr);
+
+double Seconds(std::chrono::steady_clock::time_point since);
+
+}  // namespace pivot::faults_test
