@@ -1,26 +1,20 @@
-# `./pivot demo`: the paper's Table 2 sequence and a 50 mm step, run as separate processes,
-# recorded, scored and plotted into runs/demo/. The full bounds of the paper scene are in
-# paper-table2.yaml. Issue 7's demo ("move the box 0.5 m forward" as a goal, sent with
-# `pivot move`) is goal-half-metre.yaml; it becomes the demo once goals succeed reliably (they
-# do not yet: one run of two fell in the last cycle, see docs/PERFORMANCE.md).
+# `./pivot demo`: the product's job. The operator says "move this box 0.5 m straight ahead"
+# (`pivot move 0.88 0 0`, sent over the operator API); operator_gateway plans it as about ten
+# pivot cycles (incline onto a near corner, turn, set down, the other corner, step after the
+# box), each replanned from the box pose the controller measures through the hands. Runs as
+# separate processes, recorded, scored against the simulator's truth and plotted into
+# runs/demo/. The paper's own sequence with its full bounds is paper-table2.yaml.
 name: demo
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
 impedance: {mass: 10.0, damping: 300.0}
-sequence:
-  - {type: incline, axis: [3, -1, 0], angle_deg: 5, duration: 1, vertex: near_right}
-  - {type: rotate, axis: [0, 0, 1], angle_deg: -15, duration: 3, vertex: near_right}
-  - {type: incline, axis: [3, -1, 0], angle_deg: -5, duration: 1, vertex: near_right}
-  - {type: incline, axis: [3, 1, 0], angle_deg: -5, duration: 1, vertex: near_left}
-  - {type: rotate, axis: [0, 0, 1], angle_deg: 15, duration: 3, vertex: near_left}
-  - {type: incline, axis: [3, 1, 0], angle_deg: 5, duration: 1, vertex: near_left}
-  - {type: step, distance: 0.05}
+goals:
+  - {target: [0.88, 0.0, 0.0]}
 mode: lockstep
-time_limit: 40
+time_limit: 300
 noise: {force_std: 0.5}
 expect:
   fell: false
-  plan.accepted: true
-  control.final_phase: DONE
-  box.displacement[0]: {min: 0.06}
-  stepping.steps: 1
+  goals_succeeded: 1
+  goals[0].error_m: {max: 0.02}
+  goals[0].error_yaw_rad: {max: 0.05}
