@@ -1,4 +1,4 @@
-# operator_console across processes (domains 70-72): clients this project did not write, the npm
+# operator_console across processes (domains 70-72, and 89 for the page's goal that completes): clients this project did not write, the npm
 # package @foxglove/ws-protocol (node) and Debian's chromium driven by playwright-core. Needs node,
 # npm and chromium (deploy/install_deps.sh); npm packages come from package-lock.json (npm ci).
 # One CTest entry per case, each with its own mesh.
@@ -22,3 +22,9 @@ foreach(case FoxgloveClientListsDecodesAndPublishesAGoal
   set_tests_properties(console_process_${case} PROPERTIES TIMEOUT 240 LABELS "multiprocess;interop"
     ENVIRONMENT "PIVOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};PIVOT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 endforeach()
+# The page's goal runs two pivot cycles to the end (a few minutes of a loaded machine).
+add_test(NAME console_process_PageGoalEnteredInChromiumCompletes
+         COMMAND console_process_test --gtest_color=no --gtest_filter=ConsoleProcess.PageGoalEnteredInChromiumCompletes)
+set_tests_properties(console_process_PageGoalEnteredInChromiumCompletes PROPERTIES TIMEOUT 900
+  LABELS "multiprocess;interop" RUN_SERIAL TRUE
+  ENVIRONMENT "PIVOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};PIVOT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")

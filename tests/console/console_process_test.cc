@@ -359,4 +359,24 @@ TEST_F(ConsoleProcess, PageInChromiumShowsTheBoxSendsAGoalAndCancels) {
   EXPECT_TRUE(mesh.ConsoleRunning()) << mesh.Logs();
 }
 
+// A goal typed into the page completes: 0.2 m ahead, two pivot cycles, run by the operator
+// gateway and the controller on the simulator. The page shows SUCCEEDED.
+TEST_F(ConsoleProcess, PageGoalEnteredInChromiumCompletes) {
+  if (!kHaveGateway) GTEST_SKIP() << "operator_gateway is not in this build";
+  ASSERT_TRUE(Executable("/usr/bin/chromium") || getenv("PIVOT_CHROMIUM"))
+      << "chromium is missing (Debian: chromium; deploy/install_deps.sh installs it)";
+  const int domain = 89;
+  Mesh mesh(domain);
+  const std::string url = mesh.WaitForUrl();
+  ASSERT_FALSE(url.empty()) << mesh.Logs();
+  const auto r = Node({ScriptDir() + "/page_client.mjs", url, mesh.dir() + "/goal_done.png", "0.58", "0", "0",
+                       "--expect-gateway", "--until-done"},
+                      600s);
+  ASSERT_EQ(r.exit_code, 0) << r.output << mesh.Logs();
+  const json s = SummaryOf(r.output);
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_NE(s["finalStatus"].get<std::string>().find("SUCCEEDED"), std::string::npos) << r.output << mesh.Logs();
+  EXPECT_TRUE(mesh.ConsoleRunning()) << mesh.Logs();
+}
+
 }  // namespace

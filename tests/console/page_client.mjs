@@ -2,13 +2,15 @@
 // page from operator_console, waits for the live box pose, enters a goal in the form and sends
 // it, then presses Cancel. Prints one JSON summary line; exit 0 when every step worked.
 //
-//   node page_client.mjs URL SCREENSHOT.png X Y YAW_DEG [--expect-gateway]
+//   node page_client.mjs URL SCREENSHOT.png X Y YAW_DEG [--expect-gateway] [--until-done]
 //     --expect-gateway: the operator gateway runs: the goal must be ACCEPTED or EXECUTING on the
 //     page, the screenshot is taken while it runs, and Cancel must end it CANCELED.
+//     --until-done: instead of Cancel, wait (up to 8 min) for the goal's terminal state.
 import { chromium } from "playwright-core";
 
 const [url, screenshot, x, y, yawDeg, ...flags] = process.argv.slice(2);
 const expectGateway = flags.includes("--expect-gateway");
+const untilDone = flags.includes("--until-done");
 const summary = { url };
 let browser;
 async function fail(why) {
@@ -57,11 +59,20 @@ try {
     await page.waitForFunction(() => window.pivotConsole.goal.status === "GOAL_EXECUTING", null, { timeout: 30000 }).catch(() => {});
     summary.screenshotStatus = await page.textContent("#goal-status");
     await page.screenshot({ path: screenshot, fullPage: true });
-    await page.click("#cancel-goal");
-    await page.waitForFunction((id) => {
-      const g = window.pivotConsole.goal;
-      return g && g.goal_id === id && g.status === "GOAL_CANCELED";
-    }, summary.goalId, { timeout: 30000 });
+    if (untilDone) {
+      const terminal = ["GOAL_SUCCEEDED", "GOAL_ABORTED", "GOAL_CANCELED", "GOAL_REJECTED"];
+      await page.waitForFunction(([id, ends]) => {
+        const g = window.pivotConsole.goal;
+        return g && g.goal_id === id && ends.includes(g.status);
+      }, [summary.goalId, terminal], { timeout: 480000, polling: 500 });
+      summary.finalBoxPose = await page.textContent("#box-pose");
+    } else {
+      await page.click("#cancel-goal");
+      await page.waitForFunction((id) => {
+        const g = window.pivotConsole.goal;
+        return g && g.goal_id === id && g.status === "GOAL_CANCELED";
+      }, summary.goalId, { timeout: 30000 });
+    }
     summary.finalStatus = await page.textContent("#goal-status");
   } else {
     await page.screenshot({ path: screenshot, fullPage: true });

@@ -65,4 +65,20 @@ TEST(GoalScenarioTest, TwoGoalsInARowBothSucceed) {
   ExpectSucceededWithinTolerance(goals[1]);
 }
 
+// Bad goals are REJECTED with a reason and nothing moves; the good goal after them succeeds.
+TEST(GoalScenarioTest, BadGoalsAreRejectedAndTheNextGoodGoalSucceeds) {
+  const SceneRun r = RunGoalScene("goal-bad-then-good", 47);
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary.value("fell", true), false);
+  const json& goals = r.summary["goals"];
+  ASSERT_TRUE(goals.is_array() && goals.size() == 4) << goals;
+  const char* why[] = {"not a finite number", "within 3 m of the robot", "tolerance is negative"};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(goals[i].value("status", ""), "REJECTED") << goals[i];
+    EXPECT_NE(goals[i].value("reason", "").find(why[i]), std::string::npos) << goals[i];
+  }
+  ExpectSucceededWithinTolerance(goals[3]);
+}
+
 }  // namespace
