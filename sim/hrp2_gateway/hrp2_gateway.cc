@@ -45,6 +45,7 @@
 #include "pivot/sim/bullet_backend.h"
 #include "pivot/sim/replay_backend.h"
 #include "pivot/sim/robot_msgs.h"
+#include "test_transport.h"
 #include "tolerant_type.h"
 
 namespace {
@@ -350,12 +351,22 @@ int main(int argc, char** argv) {
   app.add_option("--box-friction", b.box.friction, "box-floor friction coefficient");
   app.add_option("--recovery-speed", options.recovery_speed,
                  "largest joint speed of the interpolated recovery after an e-stop or deadman hold, rad/s (0.25)");
+  int drop_data = 0;
+  app.add_option("--test-drop-data", drop_data,
+                 "fault injection for tests: register Fast DDS's test UDP transport dropping this percentage of "
+                 "sent DATA as transport id pivot_test_lossy_udp (a --profile must use it; tests/faults)");
   bool no_box = false;
   app.add_flag("--no-box", no_box, "simulate the robot alone");
   CLI11_PARSE(app, argc, argv);
   b.box.enabled = !no_box;
   if (options.backend == "replay" && options.replay.file.empty()) {
     std::fprintf(stderr, "--backend replay needs --replay-file FILE.mcap\n");
+    return 1;
+  }
+  try {
+    if (drop_data > 0) pivot::sim_gateway::RegisterLossyTransport(drop_data);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hrp2_gateway: %s\n", e.what());
     return 1;
   }
   Hrp2Gateway gateway(options);

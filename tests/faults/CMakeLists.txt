@@ -13,9 +13,10 @@ foreach(case RobotGatewayKilledMidGoalAbortsNamingTheRobot
              EStopResumeIsAnInterpolatedRecovery
              GarbageOnTheWireDoesNotCrashOrWedgeTheGateways
              OperatorDisconnectMidGoalTheGoalGoesOn
-             EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn)
+             EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn
+             PacketLossTwentyPercentTheFirstCycleCompletes)
   add_test(NAME faults_${case} COMMAND faults_test --gtest_color=no --gtest_filter=Faults.${case})
-  set_tests_properties(faults_${case} PROPERTIES TIMEOUT 120 LABELS "faults;multiprocess"
+  set_tests_properties(faults_${case} PROPERTIES TIMEOUT 180 LABELS "faults;multiprocess"
     RESOURCE_LOCK pivot_dds_domain_73
     ENVIRONMENT "PIVOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};PIVOT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 endforeach()

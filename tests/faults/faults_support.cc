@@ -239,11 +239,11 @@ bool Watcher::WaitPhase(ctl::ControlPhase phase, std::chrono::milliseconds timeo
 
 Mesh::Mesh(const std::string& tag) : dir_(pivot::testing::MakeTempDir("pivot_faults_" + tag)) {}
 
-pivot::testing::Subprocess& Mesh::Start(std::vector<std::string> argv, const std::string& name) {
+pivot::testing::Subprocess& Mesh::Start(std::vector<std::string> argv, const std::string& name,
+                                        std::vector<std::pair<std::string, std::string>> env) {
   const std::string key = name.empty() ? argv[0] : name;
   const std::string log = dir_ + "/" + key + ".log";
-  procs_[key] = std::make_unique<pivot::testing::Subprocess>(
-      std::move(argv), std::vector<std::pair<std::string, std::string>>{}, log);
+  procs_[key] = std::make_unique<pivot::testing::Subprocess>(std::move(argv), std::move(env), log);
   if (std::find(order_.begin(), order_.end(), key) == order_.end()) order_.push_back(key);
   return *procs_[key];
 }

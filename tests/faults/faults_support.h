@@ -107,7 +107,8 @@ class Mesh {
  public:
   explicit Mesh(const std::string& tag);
   // Starts argv[0] under `name` (default: argv[0]).
-  pivot::testing::Subprocess& Start(std::vector<std::string> argv, const std::string& name = "");
+  pivot::testing::Subprocess& Start(std::vector<std::string> argv, const std::string& name = "",
+                                    std::vector<std::pair<std::string, std::string>> env = {});
   // The scene of tests/operator_gateway: hrp2_gateway (lockstep, the paper's box at 0.38 m),
   // pivot_control, optionally pivot_estimator, operator_gateway.
   void StartScene(int domain, bool estimator);

@@ -19,6 +19,7 @@
 #include <limits>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include <pivot_idl/operator_apiPubSubTypes.h>
@@ -568,3 +569,109 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn) {
                   : "still running");
   if (!w.Terminal(id)) w.Cancel(id);
 }
+
+namespace {
+
+// Writes lossy copies of the mesh's default profile file and of the operator API profiles into
+// `dir`: the participant uses only the test transport registered by --test-drop-data (no shared
+// memory, so every sample crosses the lossy UDP), and every writer sends heartbeats every 10 ms
+// (Fast DDS's default 3 s would stall a reliable, in-order lockstep stream for seconds on each
+// lost sample: a lossy link's profile tunes that). Returns {mesh profile, operator profile}.
+std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::regex writer(R"((<data_writer profile_name="[^"]+">))");
+  const std::string times =
+      "$1\n      <times><heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod></times>";
+  std::string mesh = read(pivot::testing::SourceDir() + "/deploy/profiles/pivot_default.xml");
+  const std::string participant = "<participant profile_name=\"pivot.participant\" is_default_profile=\"true\">";
+  const auto at = mesh.find(participant);
+  const auto rtps = mesh.find("<rtps>", at);
+  if (at == std::string::npos || rtps == std::string::npos) return {};
+  mesh.insert(rtps + 6,
+              "\n        <userTransports><transport_id>pivot_test_lossy_udp</transport_id></userTransports>"
+              "\n        <useBuiltinTransports>false</useBuiltinTransports>");
+  mesh = std::regex_replace(mesh, writer, times);
+  std::string api = std::regex_replace(read(pivot::operator_gateway::OperatorProfilePath()), writer, times);
+  const std::string mesh_path = dir + "/lossy_mesh.xml", api_path = dir + "/lossy_operator_api.xml";
+  std::ofstream(mesh_path) << mesh;
+  std::ofstream(api_path) << api;
+  return {mesh_path, api_path};
+}
+
+}  // namespace
+
+// 6. Packet loss: the robot gateway and the operator gateway send over Fast DDS's test UDP
+// transport dropping 20 % of their DATA submessages (robot state, ground truth, goal states,
+// plans, commands, and discovery's DATA too); the controller and the test talk to them over UDP.
+// The short goal is accepted, its first pivot cycle runs to DONE and the next cycle is planned,
+// with nothing aborted; the mesh runs slower (every loss waits for a repair). The whole goal runs
+// in DISABLED_PacketLossShortGoalSucceeds (about 90 s of wall time, see README.md).
+namespace {
+void RunLossyGoal(bool to_the_end) {
+  Mesh mesh(to_the_end ? "loss_full" : "loss");
+  const auto [profile, api_profile] = WriteLossyProfiles(mesh.dir());
+  ASSERT_FALSE(profile.empty()) << "deploy/profiles/pivot_default.xml has no pivot.participant <rtps>";
+  mesh.Start({"hrp2_gateway", "--domain", kD, "--mode", "lockstep", "--seed", "1", "--force-noise", "0.5",
+              "--box-size", "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction",
+              "0.5", "--profile", profile, "--test-drop-data", "20"});
+  mesh.Start({"pivot_control", "--domain", kD});
+  mesh.Start({"operator_gateway", "--domain", kD, "--box-size", "0.2", "0.35", "1.2", "--box-pose", "0.38", "0",
+              "0", "--box-mass", "3", "--profile", profile, "--test-drop-data", "20"},
+             "", {{"PIVOT_OPERATOR_PROFILE", api_profile}});
+  Watcher w(kDomain);
+  ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, 90s)) << mesh.Logs();
+  const std::string id = "lossy";
+  const auto t0 = Clock::now();
+  w.Send(id, 0.48, 0.0, 0.0);
+  // goal_state is keep-last 1 per goal (DESIGN §3): a lost ACCEPTED that the EXECUTING written
+  // right after it supersedes before the repair is never delivered (seen in about 1 run of 5).
+  // Under loss, any later state of the goal is the answer.
+  ASSERT_TRUE(WaitUntil([&] {
+    for (const auto& st : w.StatesOf(id))
+      if (st.status() != api::GOAL_REJECTED) return true;
+    return false;
+  }, 60s)) << mesh.Logs();
+  const double to_accept = Seconds(t0);
+  const bool accepted_first = w.StatesOf(id).front().status() == api::GOAL_ACCEPTED;
+  EXPECT_FALSE(w.Find(id, api::GOAL_REJECTED));
+  const double sim0 = w.LatestStamp();
+  bool ok = false;
+  if (to_the_end) {
+    ok = WaitUntil([&] { return w.Terminal(id).has_value(); }, 170s);
+  } else {
+    ok = WaitUntil([&] {
+      return w.Status().plan_id().to_string().rfind(id + "#2.", 0) == 0 || w.Terminal(id).has_value();
+    }, 100s);
+  }
+  const double wall = Seconds(t0), sim = w.LatestStamp() - sim0;
+  const bool accepted_seen = w.Find(id, api::GOAL_ACCEPTED).has_value();
+  const auto end = w.Terminal(id);
+  ASSERT_TRUE(ok) << (to_the_end ? "the goal did not end" : "the first cycle did not finish") << "\n" << mesh.Logs();
+  if (end) {
+    EXPECT_NE(end->status(), api::GOAL_ABORTED) << end->reason();
+    EXPECT_FALSE(Contains(end->reason().to_string(), "silent")) << end->reason();
+  }
+  if (to_the_end) {
+    ASSERT_TRUE(end);
+    EXPECT_EQ(end->status(), api::GOAL_SUCCEEDED) << end->reason();
+  }
+  EXPECT_FALSE(w.Fell());
+  for (const char* p : {"hrp2_gateway", "pivot_control", "operator_gateway"}) EXPECT_TRUE(mesh.Running(p)) << p;
+  std::printf("packet loss 20%% of DATA from hrp2_gateway and operator_gateway: goal answered %.2f s after the write "
+              "(first state seen %s; ACCEPTED %s); %s after %.1f s wall / %.1f s sim (RTF %.2f); %s\n",
+              to_accept, accepted_first ? "ACCEPTED" : "a later one", accepted_seen ? "seen" : "never delivered",
+              to_the_end ? "goal ended" : "first cycle done", wall, sim, wall > 0 ? sim / wall : 0.0,
+              end ? (std::string("ended ") + std::to_string(static_cast<int>(end->status())) + " '" +
+                     end->reason().to_string() + "'").c_str()
+                  : "still running");
+  if (!end) w.Cancel(id);
+}
+}  // namespace
+
+TEST(Faults, PacketLossTwentyPercentTheFirstCycleCompletes) { RunLossyGoal(false); }
+TEST(Faults, DISABLED_PacketLossShortGoalSucceeds) { RunLossyGoal(true); }

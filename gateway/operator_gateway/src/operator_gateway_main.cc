@@ -43,6 +43,7 @@
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/service.h"
 #include "pivot/operator_gateway/idl_adapters.h"
+#include "pivot/operator_gateway/test_transport.h"
 #include "pivot/operator_gateway/tolerant_type.h"
 
 namespace {
@@ -311,6 +312,10 @@ int main(int argc, char** argv) {
                  "(1 = 200 periods of 5 ms)");
   double max_rotate_deg = options.validation.planner.max_rotate_rad * 180.0 / M_PI;
   app.add_option("--max-rotate-deg", max_rotate_deg, "largest |beta| of one primitive, deg (paper: 15)");
+  int drop_data = 0;
+  app.add_option("--test-drop-data", drop_data,
+                 "fault injection for tests: register Fast DDS's test UDP transport dropping this percentage of "
+                 "sent DATA as transport id pivot_test_lossy_udp (a --profile must use it; tests/faults)");
   CLI11_PARSE(app, argc, argv);
   options.validation.planner.max_rotate_rad = max_rotate_deg * M_PI / 180.0;
   try {
@@ -321,6 +326,7 @@ int main(int argc, char** argv) {
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     options.validation.planner.robot_offset_x_m = c * -box.x + s * -box.y;
     options.validation.planner.robot_offset_y_m = -s * -box.x + c * -box.y;
+    if (drop_data > 0) og::RegisterLossyTransport(drop_data);
     OperatorGateway gateway(model, options, box);
     return RunService(gateway, common, "operator_gateway");
   } catch (const std::exception& e) {
