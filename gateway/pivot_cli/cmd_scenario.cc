@@ -316,10 +316,14 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   // The plan goes out once the controller's plan reader is there (latched: a late match still
   // gets it) and the recorder has the controller's topics.
   const std::string plan_id = spec.name + "-plan";
-  // Goal scenes: goal i goes out with `pivot move` once goal i-1 has ended.
+  // Goal scenes: goal i goes out with `pivot move` once goal i-1 has ended, or at its
+  // preempt_at while goal i-1 still runs (that one's `pivot move` then sees it CANCELED).
+  constexpr int kRunning = -1000;
   std::vector<std::string> goal_ids;
-  std::vector<int> goal_exits;
-  MoveChild move;
+  std::vector<int> goal_exits(spec.goals.size(), kRunning);
+  MoveChild move, preempted;  // the current goal's `pivot move`; a preempted one still ending
+  size_t preempted_goal = 0;
+  bool goals_ended = false;
   auto move_argv = [&](size_t i) {
     const auto& g = spec.goals[i];
     std::vector<std::string> argv = {(fs::path(lo.bin_dir) / "pivot").string(), "--domain", std::to_string(domain)};
@@ -330,7 +334,9 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     // On the sim clock, so that a lockstep goal scene repeats: the first goal when a sequence
     // scene's plan would start, the next ones on the next whole 2 s after the previous ended.
     double at = kPlanStartTime;
-    if (i > 0) {
+    if (g.preempt_at > 0.0) {
+      at = g.preempt_at;
+    } else if (i > 0) {
       std::lock_guard<std::mutex> lock(progress.mutex);
       at = 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
     }
@@ -349,20 +355,40 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       break;
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-    if (spec.has_goals && sent && end_reason.empty() && move.Done()) {
-      goal_exits.push_back(move.exit_code);
-      if (goal_exits.size() < spec.goals.size()) {
-        goal_ids.push_back(spec.name + "-goal-" + std::to_string(goal_ids.size() + 1));
-        std::printf("goal %zu of %zu: pivot move %s %s %s\n", goal_ids.size(), spec.goals.size(),
-                    Num(spec.goals[goal_ids.size() - 1].target[0]).c_str(),
-                    Num(spec.goals[goal_ids.size() - 1].target[1]).c_str(),
-                    Num(spec.goals[goal_ids.size() - 1].target[2]).c_str());
-        std::fflush(stdout);
-        if (!move.Start(move_argv(goal_ids.size() - 1))) {
-          end_reason = "cannot start pivot move";
-          break;
+    if (spec.has_goals && sent && end_reason.empty() && !goals_ended) {
+      if (preempted.pid > 0 && preempted.Done()) goal_exits[preempted_goal] = preempted.exit_code;
+      const size_t cur = goal_ids.size() - 1;
+      if (goal_exits[cur] == kRunning && move.Done()) goal_exits[cur] = move.exit_code;
+      const size_t next = goal_ids.size();
+      if (next < spec.goals.size()) {
+        double t_now;
+        {
+          std::lock_guard<std::mutex> lock(progress.mutex);
+          t_now = progress.truth_stamp;
         }
-      } else {
+        // A preempting goal goes out a second of sim time early with --at, so that it is
+        // written on the controller's clock exactly (lockstep scenes repeat).
+        const double preempt_at = spec.goals[next].preempt_at;
+        const bool preempt = preempt_at > 0.0 && goal_exits[cur] == kRunning && t_now >= preempt_at - 1.0;
+        if (preempt) {
+          preempted = move;
+          preempted_goal = cur;
+          move = MoveChild{};
+        }
+        if (preempt || goal_exits[cur] != kRunning) {
+          goal_ids.push_back(spec.name + "-goal-" + std::to_string(next + 1));
+          std::printf("goal %zu of %zu: pivot move %s %s %s%s\n", next + 1, spec.goals.size(),
+                      Num(spec.goals[next].target[0]).c_str(), Num(spec.goals[next].target[1]).c_str(),
+                      Num(spec.goals[next].target[2]).c_str(),
+                      preempt ? (" (preempting goal " + std::to_string(cur + 1) + ")").c_str() : "");
+          std::fflush(stdout);
+          if (!move.Start(move_argv(next))) {
+            end_reason = "cannot start pivot move";
+            break;
+          }
+        }
+      } else if (preempted.pid <= 0 && goal_exits[cur] != kRunning) {
+        goals_ended = true;
         int ok_count = 0;
         for (int c : goal_exits) ok_count += c == 0;
         end_reason = "goals done: " + std::to_string(ok_count) + " of " + std::to_string(goal_exits.size()) +
@@ -416,7 +442,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     }
     if (end_at < 0.0 && spec.has_goals) {
       // Faults and aborts end a goal, not the scene: the gateway reports them on goal_state.
-      if (!end_reason.empty() && goal_exits.size() == spec.goals.size()) {
+      if (!end_reason.empty() && goals_ended) {
         end_at = t_sim + 0.5;
       } else if (fell) {
         end_reason = "the robot fell";
@@ -460,6 +486,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     }
   }
   move.Interrupt();  // a goal still running at the time limit or on Ctrl-C is cancelled
+  preempted.Interrupt();
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
   if (tty) std::printf("\n");
   std::printf("scene ended: %s\n", end_reason.c_str());

@@ -65,6 +65,19 @@ TEST(GoalScenarioTest, TwoGoalsInARowBothSucceed) {
   ExpectSucceededWithinTolerance(goals[1]);
 }
 
+// Preemption (DESIGN §3): a second goal arrives mid-primitive of the first one's first cycle.
+// The first ends CANCELED; its cycle sets the box down, and the second runs from there.
+TEST(GoalScenarioTest, ASecondGoalPreemptsTheFirstAndSucceeds) {
+  const SceneRun r = RunGoalScene("goal-preempt", 48);
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary.value("fell", true), false);
+  const json& goals = r.summary["goals"];
+  ASSERT_TRUE(goals.is_array() && goals.size() == 2) << goals;
+  EXPECT_EQ(goals[0].value("status", ""), "CANCELED") << goals[0];
+  ExpectSucceededWithinTolerance(goals[1]);
+}
+
 // Bad goals are REJECTED with a reason and nothing moves; the good goal after them succeeds.
 TEST(GoalScenarioTest, BadGoalsAreRejectedAndTheNextGoodGoalSucceeds) {
   const SceneRun r = RunGoalScene("goal-bad-then-good", 47);

@@ -32,6 +32,8 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
   };
   if (!validation.IsValid(why)) return false;
   if (cycle_primitives < 1) return fail("cycle_primitives must be >= 1");
+  if (!(success_fraction > 0.0 && success_fraction <= 1.0))
+    return fail("success_fraction must be in (0, 1] (is " + std::to_string(success_fraction) + ")");
   const struct {
     const char* name;
     double v;
@@ -74,7 +76,8 @@ Stance Executive::robot_stance() const {
 bool Executive::WithinTolerance() const {
   const double d = std::hypot(box_.x - goal_.target.x, box_.y - goal_.target.y);
   const double dyaw = std::abs(pg::WrapAngle(box_.yaw - goal_.target.yaw));
-  return d <= position_tolerance_ && dyaw <= yaw_tolerance_;
+  const double k = options_.success_fraction;
+  return d <= k * position_tolerance_ && dyaw <= k * yaw_tolerance_;
 }
 
 std::uint32_t Executive::StepsDoneNow() const {
@@ -126,6 +129,7 @@ void Executive::Abort(const std::string& reason, bool hold, Actions* out) {
   if (hold) Hold("goal '" + goal_.goal_id + "' aborted", out);
   tracker_.Finish(GoalStatus::kAborted, reason, box_, StepsDoneNow(), plan_items_ + items_done_, &out->updates);
   state_ = State::kNone;
+  finish_cycle_ = false;
 }
 
 void Executive::Succeed(Actions* out) {
@@ -154,7 +158,8 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
   const std::uint32_t planned =
       static_cast<std::uint32_t>(v.plan.summary.primitives + v.plan.summary.robot_steps);
   const auto preempted = tracker_.Accept(goal.goal_id, box_, planned, &out->updates);
-  if (preempted && (state_ == State::kRunning || state_ == State::kAwaitResult)) {
+  const bool finish_cycle = preempted && state_ == State::kRunning;
+  if (preempted && state_ == State::kAwaitResult) {
     Hold("goal '" + *preempted + "' preempted by '" + goal.goal_id + "'", out);
   }
   goal_ = goal;
@@ -166,8 +171,13 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
   cycle_count_ = 0;
   items_done_ = 0;
   plan_items_ = planned;
-  plan_id_.clear();
+  if (!finish_cycle) plan_id_.clear();
   last_exec_stamp_ = last_exec_wall_ = -1e300;
+  if (finish_cycle) {
+    finish_cycle_ = true;  // state_ stays kRunning on the old cycle's plan_id_
+    return;
+  }
+  finish_cycle_ = false;
   state_ = State::kNone;
   StartGoal(wall_s, out);
 }
@@ -256,6 +266,7 @@ void Executive::OnCancel(const std::string& goal_id, double, Actions* out) {
   if (controller_busy) Hold("goal '" + goal_id + "' canceled", out);
   tracker_.Cancel(goal_id, "canceled by the operator", box_, &out->updates);
   state_ = State::kNone;
+  finish_cycle_ = false;
 }
 
 void Executive::OnPlanResult(const PlanAnswer& answer, double wall_s, Actions* out) {
@@ -326,10 +337,15 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         return;
       }
       if (s.phase == Phase::kDone && seen_active_) {
-        items_done_ += static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps);
         if (!s.box_estimate_valid) box_ = cycle_.predicted_final;
         plan_id_.clear();
         state_ = State::kNone;
+        if (finish_cycle_) {  // the preempted goal's cycle is over: the new goal starts here
+          finish_cycle_ = false;
+          StartGoal(wall_s, out);
+          return;
+        }
+        items_done_ += static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps);
         PlanCycle(wall_s, out);
         return;
       }

@@ -209,7 +209,7 @@ TEST(Executive, CancelHoldsThenTheNextGoalResetsFirst) {
   EXPECT_EQ(m.plans().size(), plans + 1);
 }
 
-TEST(Executive, PreemptionCancelsHoldsAndRunsTheNewGoal) {
+TEST(Executive, PreemptionCancelsFinishesTheCycleAndRunsTheNewGoal) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("first", 0.88, 0.0, 0.0);
@@ -221,12 +221,10 @@ TEST(Executive, PreemptionCancelsHoldsAndRunsTheNewGoal) {
   m.exec().OnPlanResult(ans, m.wall_, &act);
   m.Take(act);
   for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 0);
+  const std::size_t plans_before = m.plans().size();
   m.Goal("second", 0.68, 0.0, 0.0);
   EXPECT_EQ(m.StatusesOf("first"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kCanceled}));
   EXPECT_EQ(m.StatusesOf("second"), (std::vector<GoalStatus>{GoalStatus::kAccepted}));
-  ASSERT_EQ(m.commands().size(), 2u);
-  EXPECT_EQ(m.commands()[0].kind, og::CommandKind::kHold);
-  EXPECT_EQ(m.commands()[1].kind, og::CommandKind::kReset);
   // CANCELED of the first is published before ACCEPTED of the second.
   int canceled_at = -1, accepted_at = -1;
   for (int i = 0; i < static_cast<int>(m.updates().size()); ++i) {
@@ -235,7 +233,13 @@ TEST(Executive, PreemptionCancelsHoldsAndRunsTheNewGoal) {
     if (u.goal_id == "second" && u.status == GoalStatus::kAccepted) accepted_at = i;
   }
   EXPECT_LT(canceled_at, accepted_at);
-  for (int i = 0; i < 100; ++i) m.Status(Phase::kIdle, plan1);
+  // The cycle running (box on a vertex in the hands) is not held: it sets the box down.
+  EXPECT_TRUE(m.commands().empty());
+  for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 3);
+  EXPECT_EQ(m.plans().size(), plans_before) << "no plan for the new goal before the cycle ends";
+  for (int i = 0; i < 5; ++i) m.Status(Phase::kDone, plan1);
+  ASSERT_EQ(m.plans().size(), plans_before + 1) << "the new goal plans once the controller is DONE";
+  EXPECT_TRUE(m.commands().empty()) << "DONE needs no reset";
   int cycles = 0;
   while (m.exec().tracker().active() && cycles < 30) {
     ASSERT_TRUE(m.RunLatestPlan());

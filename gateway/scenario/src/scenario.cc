@@ -197,7 +197,7 @@ SequenceItem ParseSequenceItem(const Parser& p, const YAML::Node& node, const st
 GoalSpec ParseGoal(const Parser& p, const YAML::Node& node, const std::string& key) {
   GoalSpec goal;
   goal.where = p.Where(node);
-  p.CheckMap(node, key, {"target", "position_tolerance", "yaw_tolerance"});
+  p.CheckMap(node, key, {"target", "position_tolerance", "yaw_tolerance", "preempt_at"});
   const auto target = node["target"];
   if (!target) p.Fail(node, key, "missing key 'target' ([x, y, yaw], yaw in radians)");
   // Goal values are only type-checked: the operator gateway must reject bad goals itself.
@@ -206,6 +206,10 @@ GoalSpec ParseGoal(const Parser& p, const YAML::Node& node, const std::string& k
     goal.position_tolerance = p.Number(n, key + ".position_tolerance");
   }
   if (const auto n = node["yaw_tolerance"]) goal.yaw_tolerance = p.Number(n, key + ".yaw_tolerance");
+  if (const auto n = node["preempt_at"]) {
+    goal.preempt_at = p.Number(n, key + ".preempt_at");
+    if (!(goal.preempt_at > 0.0)) p.Fail(n, key + ".preempt_at", "must be a sim time > 0 s");
+  }
   return goal;
 }
 
@@ -408,6 +412,8 @@ ScenarioSpec ParseScenario(const std::string& text, const std::string& source_na
     spec.has_goals = true;
     for (size_t i = 0; i < goals.size(); ++i) {
       spec.goals.push_back(ParseGoal(p, goals[i], "goals[" + std::to_string(i) + "]"));
+      if (i == 0 && spec.goals[0].preempt_at > 0.0)
+        p.Fail(goals[i]["preempt_at"], "goals[0].preempt_at", "the first goal has nothing to preempt");
     }
   }
   if (const auto n = root["mode"]) {

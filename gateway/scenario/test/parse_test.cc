@@ -147,6 +147,20 @@ TEST(ScenarioParse, Goals) {
   EXPECT_DOUBLE_EQ(s.goals[0].yaw_tolerance, 0.1);
   EXPECT_DOUBLE_EQ(s.goals[1].position_tolerance, 0.0);  // 0 = the API default
   EXPECT_EQ(s.goals[1].where.line, 3);
+  EXPECT_DOUBLE_EQ(s.goals[1].preempt_at, 0.0);  // 0 = after the one before ended
+}
+
+TEST(ScenarioParse, APreemptingGoalNamesItsSimTime) {
+  const ScenarioSpec s = ParseScenario(
+      "goals:\n  - {target: [0.88, 0, 0]}\n  - {target: [0.58, 0, 0], preempt_at: 12}\n", "g.yaml");
+  ASSERT_EQ(s.goals.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.goals[1].preempt_at, 12.0);
+  EXPECT_TRUE(StartsWith(ErrorOf("goals:\n  - {target: [1, 0, 0], preempt_at: 3}\n"),
+                         "t.yaml:2:37: goals[0].preempt_at: the first goal has nothing to preempt"))
+      << ErrorOf("goals:\n  - {target: [1, 0, 0], preempt_at: 3}\n");
+  EXPECT_TRUE(StartsWith(ErrorOf("goals:\n  - {target: [1, 0, 0]}\n  - {target: [1, 0, 0], preempt_at: -1}\n"),
+                         "t.yaml:3:37: goals[1].preempt_at: must be a sim time > 0 s"))
+      << ErrorOf("goals:\n  - {target: [1, 0, 0]}\n  - {target: [1, 0, 0], preempt_at: -1}\n");
 }
 
 TEST(ScenarioParse, UnknownKeysAreErrorsWithLineAndColumn) {

@@ -109,12 +109,11 @@ TEST(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalRunsToOneTerm
   RecordProperty("good_goal_result", last);
 }
 
-// Issue 7's must-show: the good goal SUCCEEDS. Disabled while the outcome depends on the
-// controller: measured 2026-12-13, 3 SUCCEEDED in 9 runs (estimated box 0.478, 0.009 for a
-// 0.48, 0 target); 5 ABORTED "controller fault: balance: static balancing point outside the
-// support polygon" in the first cycle, 1 ABORTED on a replanned step beyond the arms' reach.
-// Run it with --gtest_also_run_disabled_tests --gtest_filter='*MustShow*'.
-TEST(CycloneOperatorTest, DISABLED_MustShowGoodGoalSucceeds) {
+// Issue 7's must-show: the good goal sent from Cyclone DDS SUCCEEDS (0.1 m ahead, one pivot
+// cycle). It was disabled while one-cycle goals faulted or kicked the box; since the controller
+// walks a plan's steps to where the plan says and keeps its shanks off the box it succeeded in
+// 3 of 3 runs (2026-12-14).
+TEST(CycloneOperatorTest, MustShowGoodGoalSucceeds) {
   const GoalRun run = RunBadThenGoodGoal(79, "must-show");
   ExpectRejectedWithToleranceReason(run.bad, run.log);
   ASSERT_FALSE(run.good_states.empty()) << run.good.output << "\n--- processes ---\n" << run.log;

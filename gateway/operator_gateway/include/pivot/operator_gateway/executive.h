@@ -109,6 +109,11 @@ struct ExecutiveOptions {
   // timing; on a 0.5 s grid a goal sent at a given sim time (`pivot move --at`) starts at the
   // same sim time in every run, so a lockstep goal run repeats exactly.
   double plan_start_grid_s = 0.5;
+  // A goal SUCCEEDS when the estimated box pose is within this fraction of each of its
+  // tolerances (else another cycle runs). The pose the hands measure is off the simulator's
+  // truth by a few mm / mrad (goal runs: up to ~7 mm, ~4 mrad), so success on the estimate at
+  // the very edge of a tolerance can be a miss in truth. Default 0.8, (0, 1].
+  double success_fraction = 0.8;
   // Fall: waist below this height [m] or tilted more than max_base_tilt_rad.
   double min_base_height_m = 0.45;
   double max_base_tilt_rad = 0.7854;  // 45 deg
@@ -206,6 +211,11 @@ class Executive {
   // The controller: held by us (cancel/abort) and so to be reset before the next plan.
   bool needs_reset_ = false;
   bool held_ = false;
+  // A goal preempted mid-cycle: the running cycle goes on until the controller is DONE (the box
+  // set down and released, as it would be between cycles), then the new goal starts from the
+  // pose measured there. Holding instead would leave the box standing on a vertex in the hands,
+  // and the new goal's reset would let go of it.
+  bool finish_cycle_ = false;
   double hold_wall_ = -1e300;
 };
 

@@ -110,6 +110,9 @@ struct GoalSpec {
   std::array<double, 3> target{{0.0, 0.0, 0.0}};  ///< x, y [m], yaw [rad], world frame (required)
   double position_tolerance = 0.0;  ///< [m]; 0 means the API default 0.02
   double yaw_tolerance = 0.0;       ///< [rad]; 0 means the API default 0.05
+  /// [s] of sim time; > 0: sent then, while the goal before it still runs, so that it preempts
+  /// it (DESIGN §3: the earlier goal ends CANCELED). 0 (default): sent once the one before ended.
+  double preempt_at = 0.0;
   SourceLocation where;
 };
 
