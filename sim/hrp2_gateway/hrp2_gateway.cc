@@ -364,7 +364,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    if (drop_data > 0) pivot::sim_gateway::RegisterLossyTransport(drop_data);
+    if (drop_data != 0) pivot::sim_gateway::RegisterLossyTransport(drop_data);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hrp2_gateway: %s\n", e.what());
     return 1;

@@ -64,7 +64,11 @@ Watcher::Watcher(int domain, const std::string& name, Options options)
         for (int i = 0; i < 30; ++i) x.q[static_cast<std::size_t>(i)] = s.q()[i];
         x.holding = s.holding();
         x.rejects = s.command_rejects();
+        const auto now = std::chrono::steady_clock::now();
         std::lock_guard<std::mutex> lock(mutex_);
+        if (last_state_wall_ != std::chrono::steady_clock::time_point{})
+          max_state_gap_ = std::max(max_state_gap_, std::chrono::duration<double>(now - last_state_wall_).count());
+        last_state_wall_ = now;
         if (!robot_.empty() && robot_.back().step == x.step) return;  // a re-sent waiting state
         if (robot_.size() < kMaxStates) robot_.push_back(x);
       });
@@ -226,6 +230,16 @@ std::set<std::string> Watcher::EstimateWriters() const {
 std::string Watcher::LatestEstimateWriter() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return latest_estimate_writer_;
+}
+
+double Watcher::MaxStateGap() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return max_state_gap_;
+}
+
+void Watcher::ResetGap() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  max_state_gap_ = 0.0;
 }
 
 bool Watcher::WaitSim(double dt, std::chrono::milliseconds timeout) const {

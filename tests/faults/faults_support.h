@@ -77,6 +77,10 @@ class Watcher {
   std::set<std::string> EstimateWriters() const;
   std::string LatestEstimateWriter() const;
 
+  // Longest wall-clock gap between two robot states received (re-sent waiting states count) [s];
+  // ResetGap starts a new measurement.
+  double MaxStateGap() const;
+  void ResetGap();
   bool WaitSim(double dt, std::chrono::milliseconds timeout) const;
   bool WaitPhase(pivot::control::ControlPhase phase, std::chrono::milliseconds timeout) const;
 
@@ -90,6 +94,8 @@ class Watcher {
   std::vector<StateSample> robot_;
   std::map<std::uint64_t, std::array<double, 30>> commands_;
   bool have_truth_ = false, fell_ = false;
+  std::chrono::steady_clock::time_point last_state_wall_{};
+  double max_state_gap_ = 0.0;
   double truth_base_z_ = 0.0;
   long estimates_ = 0;
   std::set<std::string> estimate_writers_;

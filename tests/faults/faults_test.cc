@@ -2,8 +2,9 @@
 // the paper's box at (0.38, 0, 0), and one fault each. Every case asserts what the fault must
 // show (an ABORTED goal with a reason, a hold, a process alive and answering, a restart) and
 // prints the figures (how long to hold, to abort, how much garbage, what survived) that
-// README.md collects. Goals are short (0.1 m ahead, one pivot cycle); SUCCEEDED is never
-// asserted because the controller's physics does not reach it in every run yet (see README.md).
+// README.md collects. Goals are short (0.1 m ahead); SUCCEEDED is asserted only by the packet
+// loss case run by hand, where it held in every run made (README.md); elsewhere the fault's own
+// signs are.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -576,7 +577,8 @@ namespace {
 // `dir`: the participant uses only the test transport registered by --test-drop-data (no shared
 // memory, so every sample crosses the lossy UDP), and every writer sends heartbeats every 10 ms
 // (Fast DDS's default 3 s would stall a reliable, in-order lockstep stream for seconds on each
-// lost sample: a lossy link's profile tunes that). Returns {mesh profile, operator profile}.
+// lost sample: a lossy link's profile tunes that), and the participant lease is longer (below).
+// Returns {mesh profile, operator profile}.
 std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
   auto read = [](const std::string& path) {
     std::ifstream in(path);
@@ -596,6 +598,13 @@ std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
               "\n        <userTransports><transport_id>pivot_test_lossy_udp</transport_id></userTransports>"
               "\n        <useBuiltinTransports>false</useBuiltinTransports>");
   mesh = std::regex_replace(mesh, writer, times);
+  // The participant's own announcements (SPDP DATA) are dropped too: with a 3 s lease and one
+  // announcement a second, three lost in a row made the others drop the participant and rematch
+  // (the lockstep stalled 3.5 s, the goal aborted as "robot went silent"). 10 s, 4 a second.
+  mesh = std::regex_replace(mesh, std::regex(R"(<leaseDuration><sec>3</sec></leaseDuration>)"),
+                            "<leaseDuration><sec>10</sec></leaseDuration>");
+  mesh = std::regex_replace(mesh, std::regex(R"(<leaseAnnouncement><sec>1</sec></leaseAnnouncement>)"),
+                            "<leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>");
   std::string api = std::regex_replace(read(pivot::operator_gateway::OperatorProfilePath()), writer, times);
   const std::string mesh_path = dir + "/lossy_mesh.xml", api_path = dir + "/lossy_operator_api.xml";
   std::ofstream(mesh_path) << mesh;
@@ -609,8 +618,8 @@ std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
 // transport dropping 20 % of their DATA submessages (robot state, ground truth, goal states,
 // plans, commands, and discovery's DATA too); the controller and the test talk to them over UDP.
 // The short goal is accepted, its first pivot cycle runs to DONE and the next cycle is planned,
-// with nothing aborted; the mesh runs slower (every loss waits for a repair). The whole goal runs
-// in DISABLED_PacketLossShortGoalSucceeds (about 90 s of wall time, see README.md).
+// with nothing aborted; the mesh runs slower (every loss waits for a repair). The whole goal:
+// DISABLED_PacketLossTwentyPercentShortGoalSucceeds, by hand (README.md).
 namespace {
 void RunLossyGoal(bool to_the_end) {
   Mesh mesh(to_the_end ? "loss_full" : "loss");
@@ -620,13 +629,17 @@ void RunLossyGoal(bool to_the_end) {
               "--box-size", "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction",
               "0.5", "--profile", profile, "--test-drop-data", "20"});
   mesh.Start({"pivot_control", "--domain", kD});
+  // The robot-silence verdict must outlast the link's repairs: single stalls of 1-2.5 s of the
+  // lockstep state stream were seen under this loss (the 1 s default aborted 4 of 4 whole goals).
   mesh.Start({"operator_gateway", "--domain", kD, "--box-size", "0.2", "0.35", "1.2", "--box-pose", "0.38", "0",
-              "0", "--box-mass", "3", "--profile", profile, "--test-drop-data", "20"},
+              "0", "--box-mass", "3", "--profile", profile, "--test-drop-data", "20", "--robot-timeout", "5",
+              "--status-timeout", "5"},
              "", {{"PIVOT_OPERATOR_PROFILE", api_profile}});
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, 90s)) << mesh.Logs();
   const std::string id = "lossy";
   const auto t0 = Clock::now();
+  w.ResetGap();
   w.Send(id, 0.48, 0.0, 0.0);
   // goal_state is keep-last 1 per goal (DESIGN §3): a lost ACCEPTED that the EXECUTING written
   // right after it supersedes before the repair is never delivered (seen in about 1 run of 5).
@@ -663,9 +676,10 @@ void RunLossyGoal(bool to_the_end) {
   EXPECT_FALSE(w.Fell());
   for (const char* p : {"hrp2_gateway", "pivot_control", "operator_gateway"}) EXPECT_TRUE(mesh.Running(p)) << p;
   std::printf("packet loss 20%% of DATA from hrp2_gateway and operator_gateway: goal answered %.2f s after the write "
-              "(first state seen %s; ACCEPTED %s); %s after %.1f s wall / %.1f s sim (RTF %.2f); %s\n",
+              "(first state seen %s; ACCEPTED %s); %s after %.1f s wall / %.1f s sim (RTF %.2f), longest "
+              "robot-state stall %.2f s; %s\n",
               to_accept, accepted_first ? "ACCEPTED" : "a later one", accepted_seen ? "seen" : "never delivered",
-              to_the_end ? "goal ended" : "first cycle done", wall, sim, wall > 0 ? sim / wall : 0.0,
+              to_the_end ? "goal ended" : "first cycle done", wall, sim, wall > 0 ? sim / wall : 0.0, w.MaxStateGap(),
               end ? (std::string("ended ") + std::to_string(static_cast<int>(end->status())) + " '" +
                      end->reason().to_string() + "'").c_str()
                   : "still running");
@@ -674,4 +688,6 @@ void RunLossyGoal(bool to_the_end) {
 }  // namespace
 
 TEST(Faults, PacketLossTwentyPercentTheFirstCycleCompletes) { RunLossyGoal(false); }
-TEST(Faults, DISABLED_PacketLossShortGoalSucceeds) { RunLossyGoal(true); }
+// About 80 s of wall time (RTF 0.55 under the loss): over the ~60 s a CTest case may take here,
+// so run by hand (--gtest_also_run_disabled_tests). SUCCEEDED in 5 of 5 runs (README.md).
+TEST(Faults, DISABLED_PacketLossTwentyPercentShortGoalSucceeds) { RunLossyGoal(true); }

@@ -326,7 +326,7 @@ int main(int argc, char** argv) {
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     options.validation.planner.robot_offset_x_m = c * -box.x + s * -box.y;
     options.validation.planner.robot_offset_y_m = -s * -box.x + c * -box.y;
-    if (drop_data > 0) og::RegisterLossyTransport(drop_data);
+    if (drop_data != 0) og::RegisterLossyTransport(drop_data);
     OperatorGateway gateway(model, options, box);
     return RunService(gateway, common, "operator_gateway");
   } catch (const std::exception& e) {
