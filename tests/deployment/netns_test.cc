@@ -6,8 +6,8 @@
 //
 // What is asserted is what the deployment must show: the goal reaches the gateway across the
 // namespaces (ACCEPTED), EXECUTING progress comes back, a terminal state arrives, and the
-// operator host's link really carried the traffic. SUCCEEDED is reported, and asserted only by
-// DeploymentNetnsSucceeds (DISABLED_: multi-cycle goals do not reach their targets reliably yet).
+// operator host's link really carried the traffic, and the goal SUCCEEDS (since 2026-12-14;
+// before, one-cycle goals faulted or kicked the box about one run in five).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -103,10 +103,7 @@ void GoalAcrossHosts(bool require_success) {
 
 }  // namespace
 
-TEST_F(DeploymentNetnsTest, GoalAcrossThreeHostsThroughDiscoveryServer) { GoalAcrossHosts(false); }
-
-// The same run, also requiring SUCCEEDED (by hand: --gtest_also_run_disabled_tests).
-TEST_F(DeploymentNetnsTest, DISABLED_GoalAcrossThreeHostsSucceeds) { GoalAcrossHosts(true); }
+TEST_F(DeploymentNetnsTest, GoalAcrossThreeHostsThroughDiscoveryServer) { GoalAcrossHosts(true); }
 
 namespace {
 
