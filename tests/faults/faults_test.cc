@@ -455,13 +455,12 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
   w.Cancel("after-garbage");
   EXPECT_TRUE(w.WaitFor("after-garbage", api::GOAL_CANCELED, 10s) || w.Terminal("after-garbage")) << mesh.Logs();
   EXPECT_EQ(other_matched, 0) << "a writer of another type matched the goal reader";
-  std::smatch m;
   const std::string glog = mesh.LogOf("operator_gateway");
   std::string dropped = "0";
   const std::regex dropped_re(R"((\d+) samples that do not decode)");
   for (std::sregex_iterator it(glog.begin(), glog.end(), dropped_re), end; it != end; ++it) dropped = (*it)[1];
   std::printf("garbage: %d UDP datagrams, %d raw DDS samples (goal, cancel, e-stop types; the other type matched %d "
-              "readers), %d/%zu malformed goals rejected; the operator gateway dropped %s undecodable samples; "
+              "readers), %d/%zu malformed goals rejected; the operator gateway logged at least %s undecodable samples dropped; "
               "all processes alive, robot stepping, a valid goal accepted\n",
               udp, raw_sent, other_matched, rejected, bad.size(), dropped.c_str());
 }
