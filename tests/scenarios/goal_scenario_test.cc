@@ -4,34 +4,29 @@
 // asserted are the simulator's truth against the goal, not what the gateway believes.
 #include <gtest/gtest.h>
 
-#include <fstream>
-
 #include <nlohmann/json.hpp>
 
-#include "pivot/testing/subprocess.h"
+#include "scene_run.h"
 
 namespace {
 
 using nlohmann::json;
 
-struct SceneRun {
-  int exit_code = -1;
-  std::string output;
-  json summary;
-};
+using pivot::testing::SceneRun;
 
 SceneRun RunGoalScene(const std::string& scene, int domain) {
-  const std::string out = pivot::testing::MakeTempDir("scenario-" + scene);
-  SceneRun r;
-  const auto res = pivot::testing::RunCommand(
-      {"pivot", "scenario", pivot::testing::SourceDir() + "/deploy/scenarios/" + scene + ".yaml",
-       "--out", out, "--domain", std::to_string(domain), "--no-plots"},
-      {{"PIVOT_SOURCE_DIR", pivot::testing::SourceDir()}}, std::chrono::minutes(10));
-  r.exit_code = res.exit_code;
-  r.output = res.output;
-  std::ifstream in(out + "/summary.json");
-  if (in) r.summary = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return r;
+  return pivot::testing::RunScene(scene, domain, std::chrono::minutes(10), {"--no-plots"});
+}
+
+// summary.json of a goal scene: it ran to the end, nothing fell, `n` goals scored.
+const json& GoalsOf(const SceneRun& r, std::size_t n) {
+  static const json none;
+  EXPECT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary.value("fell", true), false);
+  const json& goals = r.summary.is_object() && r.summary.contains("goals") ? r.summary["goals"] : none;
+  EXPECT_TRUE(goals.is_array() && goals.size() == n) << goals;
+  return goals;
 }
 
 void ExpectSucceededWithinTolerance(const json& goal) {
@@ -45,22 +40,16 @@ void ExpectSucceededWithinTolerance(const json& goal) {
 // from the box pose the controller measures through the hands.
 TEST(GoalScenarioTest, HalfAMetreAheadSucceedsWithinTheGoalTolerance) {
   const SceneRun r = RunGoalScene("goal-half-metre", 45);
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.summary.value("fell", true), false);
-  const json& goals = r.summary["goals"];
-  ASSERT_TRUE(goals.is_array() && goals.size() == 1) << goals;
+  const json& goals = GoalsOf(r, 1);
+  if (goals.size() != 1) return;
   ExpectSucceededWithinTolerance(goals[0]);
 }
 
 // A second goal starts from where the first left the box (and the robot).
 TEST(GoalScenarioTest, TwoGoalsInARowBothSucceed) {
   const SceneRun r = RunGoalScene("goal-two-in-a-row", 46);
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.summary.value("fell", true), false);
-  const json& goals = r.summary["goals"];
-  ASSERT_TRUE(goals.is_array() && goals.size() == 2) << goals;
+  const json& goals = GoalsOf(r, 2);
+  if (goals.size() != 2) return;
   ExpectSucceededWithinTolerance(goals[0]);
   ExpectSucceededWithinTolerance(goals[1]);
 }
@@ -69,11 +58,8 @@ TEST(GoalScenarioTest, TwoGoalsInARowBothSucceed) {
 // The first ends CANCELED; its cycle sets the box down, and the second runs from there.
 TEST(GoalScenarioTest, ASecondGoalPreemptsTheFirstAndSucceeds) {
   const SceneRun r = RunGoalScene("goal-preempt", 48);
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.summary.value("fell", true), false);
-  const json& goals = r.summary["goals"];
-  ASSERT_TRUE(goals.is_array() && goals.size() == 2) << goals;
+  const json& goals = GoalsOf(r, 2);
+  if (goals.size() != 2) return;
   EXPECT_EQ(goals[0].value("status", ""), "CANCELED") << goals[0];
   ExpectSucceededWithinTolerance(goals[1]);
 }
@@ -81,11 +67,8 @@ TEST(GoalScenarioTest, ASecondGoalPreemptsTheFirstAndSucceeds) {
 // Bad goals are REJECTED with a reason and nothing moves; the good goal after them succeeds.
 TEST(GoalScenarioTest, BadGoalsAreRejectedAndTheNextGoodGoalSucceeds) {
   const SceneRun r = RunGoalScene("goal-bad-then-good", 47);
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.summary.value("fell", true), false);
-  const json& goals = r.summary["goals"];
-  ASSERT_TRUE(goals.is_array() && goals.size() == 4) << goals;
+  const json& goals = GoalsOf(r, 4);
+  if (goals.size() != 4) return;
   const char* why[] = {"not a finite number", "within 3 m of the robot", "tolerance is negative"};
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(goals[i].value("status", ""), "REJECTED") << goals[i];

@@ -7,31 +7,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pivot/testing/subprocess.h"
+#include "scene_run.h"
 
 namespace {
 
 using pivot::testing::RunCommand;
 using nlohmann::json;
 
-struct SceneRun {
-  int exit_code = -1;
-  std::string output;
-  json summary;
-};
+using pivot::testing::SceneRun;
 
 SceneRun RunScene(const std::string& scene, int domain) {
-  const std::string out = pivot::testing::MakeTempDir("scenario-" + scene);
-  SceneRun r;
-  const auto res = RunCommand(
-      {"pivot", "scenario", pivot::testing::SourceDir() + "/deploy/scenarios/" + scene + ".yaml",
-       "--out", out, "--domain", std::to_string(domain)},
-      {{"PIVOT_SOURCE_DIR", pivot::testing::SourceDir()}}, std::chrono::minutes(5));
-  r.exit_code = res.exit_code;
-  r.output = res.output;
-  std::ifstream in(out + "/summary.json");
-  if (in) r.summary = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return r;
+  return pivot::testing::RunScene(scene, domain, std::chrono::minutes(5));
 }
 
 const json& At(const json& j, const std::string& dotted) {
