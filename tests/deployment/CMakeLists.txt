@@ -23,7 +23,7 @@ if(TARGET pivot_estimator)
 endif()
 
 pivot_test(deployment_security_test SOURCES security_test.cc LIBS pivot_deployment_test_support
-           LABELS "multiprocess;deployment" TIMEOUT 240)
+           LABELS "multiprocess;deployment" TIMEOUT 600)
 add_dependencies(deployment_security_test hrp2_gateway pivot_control_service operator_gateway pivot)
 if(TARGET pivot_estimator)
   add_dependencies(deployment_security_test pivot_estimator)

@@ -1,7 +1,7 @@
 // DDS Security on the mesh (issue 8, domain 81): a PKI made by deploy/security/make_pki.sh, the
 // robot's services with the "robot" identity, operator_gateway with "gateway", and three
 // operator clients (`pivot move`, `pivot topics`):
-//   - the authenticated operator's goal is ACCEPTED and runs (EXECUTING), its cancel is obeyed;
+//   - the authenticated operator's goal SUCCEEDS, and a second one's cancel is obeyed;
 //   - a participant without credentials sees no topic of the mesh and its goal never reaches
 //     the gateway;
 //   - a participant with a valid identity of the same CA but no permission to write goals is
@@ -80,11 +80,20 @@ std::string SecureMesh::pki_, SecureMesh::pki_log_;
 bool SecureMesh::pki_ok_ = false;
 
 // First, so that the refusals below are refusals of a working mesh.
-TEST_F(SecureMesh, AuthenticatedOperatorGoalIsAcceptedAndRuns) {
+TEST_F(SecureMesh, AuthenticatedOperatorGoalSucceedsAndItsCancelIsObeyed) {
   // Not one of procs_ (the mesh's services, which must keep running): it is meant to end.
   // --wait: the PKI-DH handshakes of four secure participants can take longer than the
   // default 10 s of discovery on a loaded machine.
-  pivot::testing::Subprocess move({"pivot", "move", "0.48", "0", "0", "--id", "sec-operator-1", "--answer-timeout", "60",
+  const auto done = RunCommand({"pivot", "move", "0.48", "0", "0", "--id", "sec-operator-1", "--answer-timeout", "60",
+                                "--wait", "60"},
+                               Role("operator"), 300s);
+  ASSERT_NE(done.output.find("ACCEPTED"), std::string::npos) << done.output << procs_->Logs();
+  EXPECT_NE(done.output.find("EXECUTING"), std::string::npos) << done.output;
+  EXPECT_EQ(done.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << done.output << procs_->Logs();
+  EXPECT_NE(done.output.find("SUCCEEDED"), std::string::npos) << done.output;
+  // A second goal, cancelled with Ctrl-C: pivot move cancels it (the operator may write
+  // pivot/api/cancel) and waits for CANCELED.
+  pivot::testing::Subprocess move({"pivot", "move", "0.58", "0", "0", "--id", "sec-operator-2", "--answer-timeout", "60",
                                    "--wait", "60"},
                                   Role("operator"), procs_->dir() + "/pivot_move_operator.log");
   ASSERT_TRUE(WaitUntil([&] { return move.Output().find("EXECUTING") != std::string::npos || !move.running() ||
@@ -94,14 +103,14 @@ TEST_F(SecureMesh, AuthenticatedOperatorGoalIsAcceptedAndRuns) {
   const std::string out = move.Output();
   ASSERT_NE(out.find("ACCEPTED"), std::string::npos) << out << procs_->Logs();
   ASSERT_NE(out.find("EXECUTING"), std::string::npos) << out << procs_->Logs();
-  // Ctrl-C: pivot move cancels its goal (the operator may write pivot/api/cancel) and waits for CANCELED.
   move.Signal(SIGINT);
   const auto status = move.Wait(30s);
   ASSERT_TRUE(status.has_value()) << move.Output();
   EXPECT_TRUE(WIFEXITED(*status));
   EXPECT_EQ(WEXITSTATUS(*status), 4) << "expected CANCELED (exit 4)\n" << move.Output();
   const std::string gateway = procs_->Log("operator_gateway");
-  EXPECT_NE(gateway.find("goal 'sec-operator-1' ACCEPTED"), std::string::npos) << gateway;
+  EXPECT_NE(gateway.find("goal 'sec-operator-1' SUCCEEDED"), std::string::npos) << gateway;
+  EXPECT_NE(gateway.find("goal 'sec-operator-2' CANCELED"), std::string::npos) << gateway;
   EXPECT_TRUE(procs_->AllRunning()) << procs_->Logs();
 }
 
