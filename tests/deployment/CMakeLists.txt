@@ -11,7 +11,7 @@ target_link_libraries(deployment_netns_test PRIVATE pivot_deployment_test_suppor
   Threads::Threads)
 pivot_strict(deployment_netns_test)
 foreach(case GoalAcrossThreeHostsThroughDiscoveryServer DiscoveryOnlyThroughTheServer UnicastPeersAcrossHosts
-             RemoteOperatorOverTcp)
+             RemoteOperatorOverTcp RemoteOperatorGoalOverTcpSucceeds)
   add_test(NAME deployment_netns_${case}
            COMMAND deployment_netns_test --gtest_color=no --gtest_filter=DeploymentNetnsTest.${case})
   set_tests_properties(deployment_netns_${case} PROPERTIES TIMEOUT 300 LABELS "multiprocess;deployment"

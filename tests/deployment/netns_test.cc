@@ -143,6 +143,33 @@ TEST_F(DeploymentNetnsTest, RemoteOperatorOverTcp) {
                         DeployDir() + "/profiles/discovery/tcp_remote_operator.xml");
 }
 
+// A remote operator's goal over TCP, to the end: the robot's services and operator_gateway run
+// on the operator host ("op"; the gateway with tcp_gateway.xml: the mesh side as usual, plus a
+// TCP listener on 10.80.0.3:5100), `pivot move` in another namespace with
+// tcp_remote_operator.xml (TCP only, connecting out to that listener).
+TEST_F(DeploymentNetnsTest, RemoteOperatorGoalOverTcpSucceeds) {
+  NetnsHosts net("pvd88");
+  Processes procs("deployment_netns_88");
+  const int domain = 88;
+  const Env mesh = {{"PIVOT_DOMAIN", std::to_string(domain)}};
+  procs.StartRobot(net.Ns("op"), domain, mesh, mesh, mesh);
+  procs.StartGateway(net.Ns("op"), domain,
+                     {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/tcp_gateway.xml"},
+                      {"PIVOT_DOMAIN", std::to_string(domain)}});
+  const Env remote = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/tcp_remote_operator.xml"},
+                      {"PIVOT_DOMAIN", std::to_string(domain)}};
+  const long long rx_before = net.RxBytes("ds");
+  const auto r = RunCommand(InNs(net.Ns("ds"), {"pivot", "move", "0.48", "0", "0", "--id", "tcp-remote-1",
+                                                "--answer-timeout", "60", "--wait", "60", "--json"}),
+                            remote, 240s);
+  EXPECT_EQ(r.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << r.output << procs.Logs();
+  const nlohmann::json final_state = FinalJson(r.output);
+  EXPECT_EQ(final_state.value("status", ""), "SUCCEEDED") << r.output;
+  EXPECT_GT(Count(r.output, "EXECUTING"), 1) << r.output;
+  EXPECT_GT(net.RxBytes("ds") - rx_before, 10 * 1024) << "the remote operator's link carried the goal states";
+  EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
+}
+
 // client.xml leaves the server as the only way to discover: with the robot host up and no
 // server, the operator host sees no topic; once the server runs, it sees the robot's.
 TEST_F(DeploymentNetnsTest, DiscoveryOnlyThroughTheServer) {
