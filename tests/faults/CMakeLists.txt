@@ -15,7 +15,7 @@ foreach(case RobotGatewayKilledMidGoalAbortsNamingTheRobot
              OperatorDisconnectMidGoalTheGoalGoesOn
              EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn
              PacketLossTwentyPercentTheFirstCycleCompletes)
-  # (DISABLED_PacketLossTwentyPercentShortGoalSucceeds, about 80 s, is run by hand: README.md.)
+  # (DISABLED_PacketLossTwentyPercentShortGoalSucceeds, about 90 s, is run by hand: README.md.)
   add_test(NAME faults_${case} COMMAND faults_test --gtest_color=no --gtest_filter=Faults.${case})
   set_tests_properties(faults_${case} PROPERTIES TIMEOUT 180 LABELS "faults;multiprocess"
     RESOURCE_LOCK pivot_dds_domain_73

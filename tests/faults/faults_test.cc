@@ -628,11 +628,11 @@ void RunLossyGoal(bool to_the_end) {
               "--box-size", "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction",
               "0.5", "--profile", profile, "--test-drop-data", "20"});
   mesh.Start({"pivot_control", "--domain", kD});
-  // The robot-silence verdict must outlast the link's repairs: single stalls of 1-2.5 s of the
-  // lockstep state stream were seen under this loss (the 1 s default aborted 4 of 4 whole goals).
+  // Default timeouts (robot 1 s, status 2 s). Before the gateway timed robot states at their
+  // arrival, pauses of its own thread under this loss read as 1-2.5 s of robot silence and
+  // aborted 4 of 5 whole goals.
   mesh.Start({"operator_gateway", "--domain", kD, "--box-size", "0.2", "0.35", "1.2", "--box-pose", "0.38", "0",
-              "0", "--box-mass", "3", "--profile", profile, "--test-drop-data", "20", "--robot-timeout", "5",
-              "--status-timeout", "5"},
+              "0", "--box-mass", "3", "--profile", profile, "--test-drop-data", "20"},
              "", {{"PIVOT_OPERATOR_PROFILE", api_profile}});
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, 90s)) << mesh.Logs();
@@ -687,6 +687,6 @@ void RunLossyGoal(bool to_the_end) {
 }  // namespace
 
 TEST(Faults, PacketLossTwentyPercentTheFirstCycleCompletes) { RunLossyGoal(false); }
-// About 80 s of wall time (RTF 0.55 under the loss): over the ~60 s a CTest case may take here,
+// About 85-110 s of wall time (RTF 0.5-0.6 under the loss): over the ~60 s a CTest case may take here,
 // so run by hand (--gtest_also_run_disabled_tests). SUCCEEDED in 5 of 5 runs (README.md).
 TEST(Faults, DISABLED_PacketLossTwentyPercentShortGoalSucceeds) { RunLossyGoal(true); }

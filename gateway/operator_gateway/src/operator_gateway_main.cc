@@ -108,8 +108,10 @@ class OperatorGateway : public Service {
     node.CreateReader<og::Tolerant<pivot::robot::RobotStatePubSubType>>(
         "pivot/robot/state", profile::kStream,
         [this](const pivot::robot::RobotState& s, const SampleMeta&) {
+          const double arrival = Wall();
           std::lock_guard<std::mutex> lock(mutex_);
           robot_stamp_ = s.stamp();
+          robot_arrival_ = arrival;
           robot_fresh_ = true;
         });
     goals_ = &context.counters.Get("goals");
@@ -123,8 +125,7 @@ class OperatorGateway : public Service {
     std::deque<Event> events;
     og::ControlSnapshot status;
     while (!context.stop.stop_requested()) {
-      bool have_status = false, have_stamp = false;
-      double stamp = 0.0;
+      bool have_status = false;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         cv_.wait_for(lock, std::chrono::milliseconds(50),
@@ -134,11 +135,6 @@ class OperatorGateway : public Service {
           status = status_;
           status_fresh_ = false;
           have_status = true;
-        }
-        if (robot_fresh_) {
-          stamp = robot_stamp_;
-          robot_fresh_ = false;
-          have_stamp = true;
         }
       }
       context.loop.BeginCycle();
@@ -168,7 +164,21 @@ class OperatorGateway : public Service {
       }
       events.clear();
       if (have_status) executive_.OnStatus(status, Wall(), &actions);
-      if (have_stamp) executive_.OnRobotStamp(stamp, Wall(), &actions);
+      // The robot's latest stamp is taken just before the wall-clock checks, with the wall time
+      // it ARRIVED at: the robot-silence verdict must measure the robot, not a pause of this
+      // thread (planning, a slow write) between the arrival and now.
+      bool have_stamp = false;
+      double stamp = 0.0, arrival = 0.0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (robot_fresh_) {
+          stamp = robot_stamp_;
+          arrival = robot_arrival_;
+          robot_fresh_ = false;
+          have_stamp = true;
+        }
+      }
+      if (have_stamp) executive_.OnRobotStamp(stamp, arrival, &actions);
       executive_.OnWallTick(Wall(), &actions);
       Publish(context, &actions);
       context.loop.EndCycle();
@@ -280,6 +290,7 @@ class OperatorGateway : public Service {
   og::ControlSnapshot status_;
   bool status_fresh_ = false;
   double robot_stamp_ = 0.0;
+  double robot_arrival_ = 0.0;  // Wall() when robot_stamp_ arrived
   bool robot_fresh_ = false;
 };
 

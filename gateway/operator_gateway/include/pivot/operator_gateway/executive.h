@@ -142,7 +142,8 @@ class Executive {
   void OnCancel(const std::string& goal_id, double wall_s, Actions* out);
   void OnStatus(const ControlSnapshot& status, double wall_s, Actions* out);
   void OnPlanResult(const PlanAnswer& answer, double wall_s, Actions* out);
-  // Stamp of a robot state sample (the sim-time silence check).
+  // Stamp of a robot state sample (the sim-time silence check); `wall_s` is when it arrived
+  // (the robot-silence check measures from there).
   void OnRobotStamp(double stamp, double wall_s, Actions* out);
   // Called at least every ~50 ms of wall time.
   void OnWallTick(double wall_s, Actions* out);
