@@ -42,11 +42,11 @@
 
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/service.h"
+#include "pivot/mesh/test_transport.h"
+#include "pivot/mesh/tolerant_type.h"
 #include "pivot/sim/bullet_backend.h"
 #include "pivot/sim/replay_backend.h"
 #include "pivot/sim/robot_msgs.h"
-#include "test_transport.h"
-#include "tolerant_type.h"
 
 namespace {
 
@@ -88,7 +88,7 @@ class Hrp2Gateway : public Service {
     if (!backend_->Configure(&why)) throw MeshError(std::string(backend_->Name()) + " backend: " + why);
     state_writer_ = &context.node.CreateWriter<msg::RobotStatePubSubType>("pivot/robot/state", profile::kStream);
     truth_writer_ = &context.node.CreateWriter<msg::GroundTruthPubSubType>("pivot/sim/ground_truth", profile::kStream);
-    context.node.CreateReader<pivot::sim_gateway::Tolerant<msg::JointCommandPubSubType>>(
+    context.node.CreateReader<pivot::mesh::Tolerant<msg::JointCommandPubSubType>>(
         "pivot/robot/command", profile::kStream, [this](const msg::JointCommand& c, const SampleMeta&) {
           {
             std::lock_guard<std::mutex> lock(mutex_);
@@ -98,7 +98,7 @@ class Hrp2Gateway : public Service {
           }
           cv_.notify_all();
         });
-    context.node.CreateReader<pivot::sim_gateway::Tolerant<pivot::safety::EStopPubSubType>>(
+    context.node.CreateReader<pivot::mesh::Tolerant<pivot::safety::EStopPubSubType>>(
         "pivot/safety/estop", profile::kLatched, [this](const pivot::safety::EStop& e, const SampleMeta&) {
           std::lock_guard<std::mutex> lock(mutex_);
           const bool was = EStopEngagedLocked();
@@ -364,7 +364,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    if (drop_data != 0) pivot::sim_gateway::RegisterLossyTransport(drop_data);
+    if (drop_data != 0) pivot::mesh::RegisterLossyTransport(drop_data);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hrp2_gateway: %s\n", e.what());
     return 1;

@@ -14,7 +14,7 @@
 //          REJECTED until every source released it
 // Never pivot/sim/ground_truth.
 //
-// Every reader decodes through Tolerant<> (tolerant_type.h): a sample of garbage bytes is
+// Every reader decodes through Tolerant<> (pivot/mesh/tolerant_type.h): a sample of garbage bytes is
 // dropped and counted (heartbeat counter `undecodable_samples`), never thrown into Fast DDS.
 //
 // Threads: DDS listener threads only copy what arrives into an inbox (a FIFO for goals, cancels
@@ -42,9 +42,9 @@
 
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/service.h"
+#include "pivot/mesh/test_transport.h"
+#include "pivot/mesh/tolerant_type.h"
 #include "pivot/operator_gateway/idl_adapters.h"
-#include "pivot/operator_gateway/test_transport.h"
-#include "pivot/operator_gateway/tolerant_type.h"
 
 namespace {
 
@@ -81,20 +81,20 @@ class OperatorGateway : public Service {
     state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", og::kGoalStateProfile);
     plan_writer_ = &node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", profile::kLatched);
     command_writer_ = &node.CreateWriter<ctl::ControlCommandPubSubType>("pivot/control/command", profile::kEvent);
-    node.CreateReader<og::Tolerant<api::MoveBoxGoalPubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<api::MoveBoxGoalPubSubType>>(
         "pivot/api/goal", og::kGoalProfile,
         [this](const api::MoveBoxGoal& g, const SampleMeta&) { Push(og::FromIdl(g)); });
-    node.CreateReader<og::Tolerant<api::CancelGoalPubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<api::CancelGoalPubSubType>>(
         "pivot/api/cancel", og::kGoalProfile,
         [this](const api::CancelGoal& c, const SampleMeta&) { Push(CancelEvent{c.goal_id().to_string()}); });
-    node.CreateReader<og::Tolerant<pivot::safety::EStopPubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<pivot::safety::EStopPubSubType>>(
         "pivot/safety/estop", profile::kLatched, [this](const pivot::safety::EStop& e, const SampleMeta&) {
           Push(EStopEvent{e.source().to_string(), e.engaged(), e.reason().to_string()});
         });
-    node.CreateReader<og::Tolerant<ctl::PlanResultPubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<ctl::PlanResultPubSubType>>(
         "pivot/control/plan_result", profile::kEvent,
         [this](const ctl::PlanResult& r, const SampleMeta&) { Push(og::FromIdl(r)); });
-    node.CreateReader<og::Tolerant<ctl::ControlStatusPubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<ctl::ControlStatusPubSubType>>(
         "pivot/control/status", profile::kStream,
         [this](const ctl::ControlStatus& s, const SampleMeta&) {
           og::ControlSnapshot snap = og::FromIdl(s);  // outside the lock
@@ -105,7 +105,7 @@ class OperatorGateway : public Service {
           }
           cv_.notify_one();
         });
-    node.CreateReader<og::Tolerant<pivot::robot::RobotStatePubSubType>>(
+    node.CreateReader<pivot::mesh::Tolerant<pivot::robot::RobotStatePubSubType>>(
         "pivot/robot/state", profile::kStream,
         [this](const pivot::robot::RobotState& s, const SampleMeta&) {
           const double arrival = Wall();
@@ -196,7 +196,7 @@ class OperatorGateway : public Service {
   // Garbage samples dropped by the Tolerant<> readers: on the heartbeat, and logged at most once
   // a second (a flood must not turn into a flood of log lines).
   void ReportUndecodable() {
-    const std::uint64_t n = og::UndecodableSamples().load(std::memory_order_relaxed);
+    const std::uint64_t n = pivot::mesh::UndecodableSamples().load(std::memory_order_relaxed);
     undecodable_->store(n);
     if (n != undecodable_logged_ && Wall() - undecodable_log_wall_ >= 1.0) {
       spdlog::warn("{} samples that do not decode dropped so far (garbage on a topic this gateway reads)", n);
@@ -337,7 +337,7 @@ int main(int argc, char** argv) {
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     options.validation.planner.robot_offset_x_m = c * -box.x + s * -box.y;
     options.validation.planner.robot_offset_y_m = -s * -box.x + c * -box.y;
-    if (drop_data != 0) og::RegisterLossyTransport(drop_data);
+    if (drop_data != 0) pivot::mesh::RegisterLossyTransport(drop_data);
     OperatorGateway gateway(model, options, box);
     return RunService(gateway, common, "operator_gateway");
   } catch (const std::exception& e) {

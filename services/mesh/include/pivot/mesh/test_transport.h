@@ -1,6 +1,4 @@
 #pragma once
-// (A private copy of gateway/operator_gateway/include/pivot/operator_gateway/test_transport.h:
-// sim/ does not depend on gateway/; the home of both would be services/mesh.)
 // Fault injection for tests (tests/faults PacketLoss): registers Fast DDS's test transport
 // (test_UDPv4TransportDescriptor, UDP that drops a share of the DATA submessages it sends) under
 // the transport id kLossyTransportId. Fast DDS 2.9's XML has no element for the test transport,
@@ -17,7 +15,7 @@
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
-namespace pivot::sim_gateway {
+namespace pivot::mesh {
 
 inline constexpr const char* kLossyTransportId = "pivot_test_lossy_udp";
 
@@ -32,4 +30,4 @@ inline void RegisterLossyTransport(int percent) {
   eprosima::fastrtps::xmlparser::XMLProfileManager::insertTransportById(kLossyTransportId, descriptor);
 }
 
-}  // namespace pivot::sim_gateway
+}  // namespace pivot::mesh

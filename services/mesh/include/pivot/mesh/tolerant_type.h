@@ -3,18 +3,17 @@
 // deserialize never throws. fastddsgen 2.x code catches only fastcdr's NotEnoughMemoryException;
 // a sample whose bytes are garbage of another kind (an unknown encapsulation byte, a boolean
 // byte other than 0/1: fastcdr's BadParamException) escaped into Fast DDS's listener thread and
-// terminated the process (tests/faults GarbageOnTheWire). The same wrapper as
-// gateway/operator_gateway/include/pivot/operator_gateway/tolerant_type.h, kept private here so
-// that sim/ does not depend on gateway/ (its home would be services/mesh). Any exception makes the sample
+// terminated the process (tests/faults GarbageOnTheWire). Here any exception makes the sample
 // "not deserializable": Fast DDS drops it and the reader goes on. Same type name, same wire
-// format: a drop-in for Node::CreateReader<Tolerant<FooPubSubType>>(...).
+// format: a drop-in for Node::CreateReader<Tolerant<FooPubSubType>>(...). Used by the two
+// gateways that face other machines' traffic (operator_gateway, hrp2_gateway).
 #include <atomic>
 #include <cstdint>
 #include <exception>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
-namespace pivot::sim_gateway {
+namespace pivot::mesh {
 
 // Samples refused by every Tolerant<> type support of this process so far.
 inline std::atomic<std::uint64_t>& UndecodableSamples() {
@@ -37,4 +36,4 @@ class Tolerant : public PubSubT {
   }
 };
 
-}  // namespace pivot::sim_gateway
+}  // namespace pivot::mesh
