@@ -68,6 +68,17 @@ class FakeMesh {
     Take(a);
   }
 
+  // The controller's PlanResult "accepted" for the latest plan; returns its plan id.
+  std::string AcceptLatestPlan() {
+    og::PlanAnswer ans;
+    ans.plan_id = plans_.back().plan_id;
+    ans.accepted = true;
+    og::Actions a;
+    exec_.OnPlanResult(ans, wall_, &a);
+    Take(a);
+    return ans.plan_id;
+  }
+
   // Answers the latest plan and runs it to DONE; the box ends at the prediction plus `slip`.
   bool RunLatestPlan(double slip_x = 0.0) {
     if (plans_.empty()) return false;
@@ -184,13 +195,7 @@ TEST(Executive, CancelHoldsThenTheNextGoalResetsFirst) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("a", 0.88, 0.0, 0.0);
-  const std::string plan_a = m.plans().back().plan_id;
-  og::PlanAnswer ans;
-  ans.plan_id = plan_a;
-  ans.accepted = true;
-  og::Actions act;
-  m.exec().OnPlanResult(ans, m.wall_, &act);
-  m.Take(act);
+  const std::string plan_a = m.AcceptLatestPlan();
   for (int i = 0; i < 50; ++i) m.Status(Phase::kManipulate, plan_a, 1);
   m.Cancel("a");
   ASSERT_EQ(m.commands().size(), 1u);
@@ -213,13 +218,7 @@ TEST(Executive, PreemptionCancelsFinishesTheCycleAndRunsTheNewGoal) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("first", 0.88, 0.0, 0.0);
-  const std::string plan1 = m.plans().back().plan_id;
-  og::PlanAnswer ans;
-  ans.plan_id = plan1;
-  ans.accepted = true;
-  og::Actions act;
-  m.exec().OnPlanResult(ans, m.wall_, &act);
-  m.Take(act);
+  const std::string plan1 = m.AcceptLatestPlan();
   for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 0);
   const std::size_t plans_before = m.plans().size();
   m.Goal("second", 0.68, 0.0, 0.0);
@@ -252,13 +251,7 @@ TEST(Executive, ControllerFaultAborts) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("f", 0.88, 0.0, 0.0);
-  const std::string plan = m.plans().back().plan_id;
-  og::PlanAnswer ans;
-  ans.plan_id = plan;
-  ans.accepted = true;
-  og::Actions act;
-  m.exec().OnPlanResult(ans, m.wall_, &act);
-  m.Take(act);
+  const std::string plan = m.AcceptLatestPlan();
   for (int i = 0; i < 100; ++i) m.Status(Phase::kGrasp, plan);
   m.Status(Phase::kFault, plan, -1, "grasp did not settle");
   ASSERT_EQ(m.StatusesOf("f"), (std::vector<GoalStatus>{GoalStatus::kAccepted, GoalStatus::kAborted}));
@@ -294,13 +287,8 @@ TEST(Executive, SilentControllerAbortsInSimTime) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("quiet", 0.88, 0.0, 0.0);
-  og::PlanAnswer ans;
-  ans.plan_id = m.plans().back().plan_id;
-  ans.accepted = true;
-  og::Actions act;
-  m.exec().OnPlanResult(ans, m.wall_, &act);
-  m.Take(act);
-  m.Status(Phase::kApproach, ans.plan_id);
+  const std::string plan = m.AcceptLatestPlan();
+  m.Status(Phase::kApproach, plan);
   // The robot's state goes on; the controller's status does not.
   for (int i = 1; i <= 210 && m.exec().tracker().active(); ++i) {
     og::Actions a;
@@ -336,12 +324,8 @@ TEST(Executive, ExecutingAtLeastTwiceASecondOfWallTime) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("w", 0.88, 0.0, 0.0);
-  og::PlanAnswer ans;
-  ans.plan_id = m.plans().back().plan_id;
-  ans.accepted = true;
+  const std::string plan = m.AcceptLatestPlan();
   og::Actions a;
-  m.exec().OnPlanResult(ans, m.wall_, &a);
-  m.Take(a);
   const std::size_t before = m.updates().size();
   // Sim time stands still (a paused lockstep mesh) while wall time passes 1 s in 50 ms ticks.
   for (int i = 1; i <= 20; ++i) {
@@ -366,13 +350,8 @@ TEST(Executive, SilentRobotAbortsNamingTheRobot) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("robot-dies", 0.88, 0.0, 0.0);
-  og::PlanAnswer ans;
-  ans.plan_id = m.plans().back().plan_id;
-  ans.accepted = true;
-  og::Actions act;
-  m.exec().OnPlanResult(ans, m.wall_, &act);
-  m.Take(act);
-  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, ans.plan_id);
+  const std::string plan = m.AcceptLatestPlan();
+  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, plan);
   const double last = m.wall_;
   // 0.9 s of silence: still running.
   for (int i = 1; i <= 18; ++i) {
@@ -400,13 +379,9 @@ TEST(Executive, EStopAbortsTheGoalAndRefusesGoalsUntilReleased) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   m.Goal("stopped", 0.88, 0.0, 0.0);
-  og::PlanAnswer ans;
-  ans.plan_id = m.plans().back().plan_id;
-  ans.accepted = true;
+  const std::string plan = m.AcceptLatestPlan();
   og::Actions a;
-  m.exec().OnPlanResult(ans, m.wall_, &a);
-  m.Take(a);
-  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, ans.plan_id);
+  for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, plan);
   m.exec().OnEStop("pendant", true, "operator pressed the button", m.wall_, &a);
   m.Take(a);
   ASSERT_FALSE(m.exec().tracker().active());
