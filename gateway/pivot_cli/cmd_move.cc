@@ -189,11 +189,13 @@ int RunMove(CliContext& context, const MoveArgs& a) {
       shown = seen.mine.size();
     }
     for (const auto& s : fresh) {
+      // The first state of this goal is the gateway's answer: ACCEPTED or REJECTED, or, when
+      // packet loss dropped ACCEPTED and the gateway's one-state-per-goal history replaced it
+      // before the repair, EXECUTING or a terminal state, which imply it was accepted.
       if (s.status() == api::GOAL_ACCEPTED || s.status() == api::GOAL_REJECTED) {
-        if (answered) continue;  // one answer per goal; later ones belong to a reused id
-        answered = true;
+        if (answered) continue;  // one answer per goal; a second belongs to a reused id
       }
-      if (!answered) continue;
+      answered = true;
       if (Terminal(s.status())) {
         final_state = s;
         break;
