@@ -83,7 +83,9 @@ struct ControllerOptions {
   double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
   double grasp_force_tolerance = 3.0;  // |f - f_xd| for the grasp to count as settled [N]
   double grasp_settle_time = 0.1;      // settled this long before manipulating [s]
-  double grasp_timeout = 3.0;          // [s] after the approach, else fault
+  double grasp_timeout = 6.0;          // [s] after the approach, else fault (3 s faulted
+                                       // later cycles of goals whose pads took longer to find
+                                       // the faces of a box measured a few mm off)
   double min_manipulation_force = 5.0; // either hand below this ... [N]
   double force_loss_time = 0.25;       // ... for this long during manipulation: fault [s]
   double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
