@@ -30,6 +30,9 @@ target_link_libraries(pivot_idl PUBLIC fastcdr fastrtps)
 
 # The IDL text itself, embedded so the recorder can write omgidl schemas and the echo/bag
 # tools can decode any project type without the generated code.
+# file(READ) alone would leave the text as it was at the last configure when an IDL changes
+# (the generated code would follow the new IDL, the schemas the old one): re-configure on edit.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PIVOT_IDL_FILES})
 set(_text_cpp ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cpp)
 set(_text "// Generated from idl/*.idl at configure time.\n#include \"pivot_idl_text/idl_text.h\"\n")
 string(APPEND _text "namespace pivot::idl {\nconst std::vector<IdlFile>& IdlFiles() {\n")

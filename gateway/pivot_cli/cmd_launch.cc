@@ -17,9 +17,12 @@ void AddLaunchCommand(CLI::App& app, CliContext& context) {
     context.run = [&context, spec_path, grace_s]() -> int {
       const auto spec = pivot::launch::LoadLaunchSpec(*spec_path);
       pivot::launch::LauncherOptions options;
-      // Children inherit the launcher's domain and profile choice.
+      // Children inherit the launcher's domain, robot and profile choice.
       options.env.emplace_back("PIVOT_DOMAIN",
                                std::to_string(pivot::mesh::ResolveDomain(context.common.domain)));
+      if (const std::string robot = pivot::mesh::ResolveRobot(context.common.robot); !robot.empty()) {
+        options.env.emplace_back("PIVOT_ROBOT", robot);
+      }
       if (!context.common.profile.empty()) options.env.emplace_back("PIVOT_PROFILE", context.common.profile);
       options.grace = std::chrono::milliseconds(static_cast<int>(*grace_s * 1000));
       const auto summary = pivot::launch::RunLaunch(spec, options, context.stop());

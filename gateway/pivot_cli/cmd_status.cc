@@ -1,6 +1,7 @@
 // pivot status: the live processes of a domain, from their heartbeats.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <thread>
 
@@ -28,6 +29,7 @@ nlohmann::json ToJson(const ProcessHealth& p) {
   j["name"] = p.last.name().to_string();
   j["host"] = p.last.host().to_string();
   j["pid"] = p.last.pid();
+  j["robot"] = p.last.robot().to_string();
   j["status"] = StatusName(p.status);
   j["state"] = HealthMonitor::StateName(p.last.state());
   j["uptime_s"] = p.last.uptime_s();
@@ -44,22 +46,41 @@ nlohmann::json ToJson(const ProcessHealth& p) {
   return j;
 }
 
+// Grouped by robot (DESIGN §9: several robots on one domain), the unnamed robot and the
+// robot-less tools first; by name within a group.
 void PrintTable(const std::map<std::string, ProcessHealth>& processes) {
-  std::printf("%-20s %-16s %7s %-7s %-12s %9s %10s  %s\n", "NAME", "HOST", "PID", "STATUS",
-              "STATE", "UPTIME_S", "LOOP_P99", "COUNTERS / DETAIL");
-  for (const auto& [key, p] : processes) {
+  std::vector<const ProcessHealth*> rows;
+  for (const auto& [key, p] : processes) rows.push_back(&p);
+  std::stable_sort(rows.begin(), rows.end(), [](const ProcessHealth* a, const ProcessHealth* b) {
+    return std::make_pair(a->last.robot().to_string(), a->last.name().to_string()) <
+           std::make_pair(b->last.robot().to_string(), b->last.name().to_string());
+  });
+  std::printf("%-12s %-20s %-16s %7s %-7s %-12s %9s %10s  %s\n", "ROBOT", "NAME", "HOST", "PID",
+              "STATUS", "STATE", "UPTIME_S", "LOOP_P99", "COUNTERS / DETAIL");
+  for (const ProcessHealth* p : rows) {
     std::string extra;
-    for (const auto& c : p.last.counters()) {
+    for (const auto& c : p->last.counters()) {
       extra += c.name().to_string() + "=" + std::to_string(c.value()) + " ";
     }
-    extra += p.last.detail().to_string();
-    std::printf("%-20s %-16s %7d %-7s %-12s %9.1f %8.0fus  %s\n", p.last.name().c_str(),
-                p.last.host().c_str(), p.last.pid(), StatusName(p.status),
-                HealthMonitor::StateName(p.last.state()), p.last.uptime_s(),
-                p.last.loop().period_p99_us(), extra.c_str());
+    extra += p->last.detail().to_string();
+    const std::string robot = p->last.robot().to_string();
+    std::printf("%-12s %-20s %-16s %7d %-7s %-12s %9.1f %8.0fus  %s\n", robot.empty() ? "-" : robot.c_str(),
+                p->last.name().c_str(), p->last.host().c_str(), p->last.pid(), StatusName(p->status),
+                HealthMonitor::StateName(p->last.state()), p->last.uptime_s(),
+                p->last.loop().period_p99_us(), extra.c_str());
   }
   if (processes.empty()) std::printf("(no process heartbeats on this domain)\n");
   std::fflush(stdout);
+}
+
+// Only the processes of `robot` when one was named (`pivot --robot NAME status`).
+std::map<std::string, ProcessHealth> OfRobot(std::map<std::string, ProcessHealth> processes,
+                                             const std::string& robot) {
+  if (robot.empty()) return processes;
+  for (auto it = processes.begin(); it != processes.end();) {
+    it = it->second.last.robot().to_string() == robot ? std::next(it) : processes.erase(it);
+  }
+  return processes;
 }
 
 const char* EventName(HealthEvent::Kind k) {
@@ -91,10 +112,11 @@ void AddStatusCommand(CLI::App& app, CliContext& context) {
   cmd->callback([&context, flags] {
     context.run = [&context, flags]() -> int {
       auto node = context.MakeNode("pivot-status");
+      const std::string robot = node->options().robot;
       HealthMonitor monitor(*node, std::chrono::milliseconds(static_cast<int>(flags->timeout_s * 1000)));
       if (!flags->watch) {
         context.stop().WaitFor(std::chrono::milliseconds(static_cast<int>(flags->wait_s * 1000)));
-        const auto processes = monitor.Processes();
+        const auto processes = OfRobot(monitor.Processes(), robot);
         if (flags->json) {
           nlohmann::json all = nlohmann::json::array();
           for (const auto& [key, p] : processes) all.push_back(ToJson(p));
@@ -106,13 +128,15 @@ void AddStatusCommand(CLI::App& app, CliContext& context) {
       }
       while (!context.stop().WaitFor(std::chrono::milliseconds(100))) {
         for (const auto& e : monitor.Poll()) {
+          if (!robot.empty() && e.process.last.robot().to_string() != robot) continue;
           if (flags->json) {
             auto j = ToJson(e.process);
             j["event"] = EventName(e.kind);
             std::printf("%s\n", j.dump().c_str());
           } else {
-            std::printf("%-6s %s@%s pid %d state %s%s\n", EventName(e.kind),
-                        e.process.last.name().c_str(), e.process.last.host().c_str(),
+            const std::string robot_of = e.process.last.robot().to_string();
+            std::printf("%-6s %s%s@%s pid %d state %s%s\n", EventName(e.kind),
+                        robot_of.empty() ? "" : (robot_of + "/").c_str(), e.process.last.name().c_str(), e.process.last.host().c_str(),
                         e.process.last.pid(), HealthMonitor::StateName(e.process.last.state()),
                         e.kind == HealthEvent::Kind::kDied
                             ? (" (silent " + std::to_string(e.process.silent_s) + " s)").c_str()

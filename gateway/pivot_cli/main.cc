@@ -15,6 +15,7 @@ std::unique_ptr<pivot::mesh::Node> CliContext::MakeNode(
   pivot::mesh::Node::Options options;
   options.name = name;
   options.domain = pivot::mesh::ResolveDomain(common.domain);
+  options.robot = pivot::mesh::ResolveRobot(common.robot);
   options.profile_path = pivot::mesh::ResolveProfilePath(common.profile);
   options.on_discovery = std::move(on_discovery);
   return std::make_unique<pivot::mesh::Node>(options);

@@ -266,6 +266,7 @@ void Recorder::OpenFile() {
   metadata.name = "pivot";
   metadata.metadata = {{"version", "0.1.0"},
                        {"domain", std::to_string(options_.domain)},
+                       {"robot", node_.options().robot},
                        {"part", std::to_string(Files().size())},
                        {"start_time_ns", std::to_string(pivot::mesh::WallClockNs())}};
   writer_->WriteMetadata(metadata);

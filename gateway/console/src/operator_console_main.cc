@@ -32,6 +32,7 @@ class ConsoleService : public Service {
     Node::Options o;
     o.name = c.node.options().name + "_view";
     o.domain = c.node.options().domain;
+    o.robot = c.node.options().robot;
     o.profile_path = c.node.options().profile_path;
     o.on_discovery = [this](const DiscoveredEndpoint& e) { watcher_.OnDiscovery(e); };
     view_node_ = std::make_unique<Node>(o);

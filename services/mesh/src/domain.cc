@@ -34,4 +34,31 @@ int ResolveDomain(std::optional<int> flag) {
   return 0;
 }
 
+void ValidateRobotName(const std::string& name, const std::string& source) {
+  if (name.size() > kMaxRobotNameLength) {
+    throw MeshError(source + ": robot name '" + name + "' is longer than " +
+                    std::to_string(kMaxRobotNameLength) + " characters");
+  }
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) {
+      throw MeshError(source + ": robot name '" + name +
+                      "' may only hold letters, digits, '_' and '-'");
+    }
+  }
+}
+
+std::string ResolveRobot(const std::string& flag) {
+  if (!flag.empty()) {
+    ValidateRobotName(flag, "--robot");
+    return flag;
+  }
+  if (const char* env = std::getenv("PIVOT_ROBOT"); env != nullptr && *env != '\0') {
+    ValidateRobotName(env, "PIVOT_ROBOT");
+    return env;
+  }
+  return "";
+}
+
 }  // namespace pivot::mesh

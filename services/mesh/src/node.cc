@@ -11,6 +11,7 @@
 #include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
+#include "pivot/mesh/domain.h"
 #include "pivot/mesh/profiles.h"
 
 namespace pivot::mesh {
@@ -18,6 +19,8 @@ namespace pivot::mesh {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 using eprosima::fastrtps::types::ReturnCode_t;
+
+bool IsMeshWideTopic(const std::string& topic) { return topic.rfind("pivot/mesh/", 0) == 0; }
 
 int64_t WallClockNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -127,10 +130,24 @@ Node::Node(const Options& options) : options_(options) {
     throw MeshError("could not create a DDS participant on domain " +
                     std::to_string(options_.domain));
   }
-  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-  if (publisher_ == nullptr || subscriber_ == nullptr) {
+  mesh_publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  mesh_subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (mesh_publisher_ == nullptr || mesh_subscriber_ == nullptr) {
     throw MeshError("could not create DDS publisher/subscriber");
+  }
+  publisher_ = mesh_publisher_;
+  subscriber_ = mesh_subscriber_;
+  if (!options_.robot.empty()) {
+    ValidateRobotName(options_.robot, "robot");
+    dds::PublisherQos pub_qos = dds::PUBLISHER_QOS_DEFAULT;
+    pub_qos.partition().push_back(options_.robot.c_str());
+    dds::SubscriberQos sub_qos = dds::SUBSCRIBER_QOS_DEFAULT;
+    sub_qos.partition().push_back(options_.robot.c_str());
+    publisher_ = participant_->create_publisher(pub_qos);
+    subscriber_ = participant_->create_subscriber(sub_qos);
+    if (publisher_ == nullptr || subscriber_ == nullptr) {
+      throw MeshError("could not create the DDS publisher/subscriber of robot '" + options_.robot + "'");
+    }
   }
 }
 
@@ -139,15 +156,20 @@ Node::~Node() {
   // Readers first so no listener runs while the rest is torn down.
   for (auto& reader : readers_) {
     reader->dds()->set_listener(nullptr);
-    subscriber_->delete_datareader(reader->dds());
+    const bool mesh_wide = IsMeshWideTopic(reader->dds()->get_topicdescription()->get_name());
+    (mesh_wide ? mesh_subscriber_ : subscriber_)->delete_datareader(reader->dds());
   }
   readers_.clear();
-  for (auto* w : writers_) publisher_->delete_datawriter(w);
+  for (auto* w : writers_) {
+    (IsMeshWideTopic(w->get_topic()->get_name()) ? mesh_publisher_ : publisher_)->delete_datawriter(w);
+  }
   writers_.clear();
   typed_writers_.clear();
   raw_writers_.clear();
-  participant_->delete_publisher(publisher_);
-  participant_->delete_subscriber(subscriber_);
+  if (publisher_ != mesh_publisher_) participant_->delete_publisher(publisher_);
+  if (subscriber_ != mesh_subscriber_) participant_->delete_subscriber(subscriber_);
+  participant_->delete_publisher(mesh_publisher_);
+  participant_->delete_subscriber(mesh_subscriber_);
   for (auto& [name, topic] : topics_) participant_->delete_topic(topic);
   topics_.clear();
   participant_->set_listener(nullptr);
@@ -197,7 +219,8 @@ dds::Topic* Node::FindOrCreateTopic(const std::string& topic, const std::string&
 
 dds::DataWriter* Node::MakeWriter(dds::Topic* topic, const std::string& topic_name,
                                   const std::string& profile) {
-  auto* w = publisher_->create_datawriter_with_profile(topic, profile);
+  auto* publisher = IsMeshWideTopic(topic_name) ? mesh_publisher_ : publisher_;
+  auto* w = publisher->create_datawriter_with_profile(topic, profile);
   if (w == nullptr) {
     throw MeshError("could not create a writer on " + topic_name + " with profile '" + profile +
                     "' (is the profile in " + options_.profile_path + "?)");
@@ -209,8 +232,9 @@ dds::DataWriter* Node::MakeWriter(dds::Topic* topic, const std::string& topic_na
 
 void Node::AttachReader(std::unique_ptr<ReaderBase> reader, dds::Topic* topic,
                         const std::string& topic_name, const std::string& profile) {
-  auto* r = subscriber_->create_datareader_with_profile(topic, profile, reader.get(),
-                                                        dds::StatusMask::all());
+  auto* subscriber = IsMeshWideTopic(topic_name) ? mesh_subscriber_ : subscriber_;
+  auto* r = subscriber->create_datareader_with_profile(topic, profile, reader.get(),
+                                                       dds::StatusMask::all());
   if (r == nullptr) {
     throw MeshError("could not create a reader on " + topic_name + " with profile '" + profile +
                     "' (is the profile in " + options_.profile_path + "?)");

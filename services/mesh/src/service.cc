@@ -19,6 +19,9 @@ void AddCommonOptions(CLI::App& app, CommonOptions* options) {
   app.add_option("--name", options->name, "process name shown in heartbeats");
   app.add_option("--domain", options->domain, "DDS domain id (else PIVOT_DOMAIN, else 0)")
       ->check(CLI::Range(0, kMaxDomainId));
+  app.add_option("--robot", options->robot,
+                 "robot name: this robot's topics in the DDS partition of that name (else PIVOT_ROBOT, "
+                 "else none: the default partition)");
   app.add_option("--profile", options->profile,
                  "Fast DDS XML profile file (else PIVOT_PROFILE, else deploy/profiles/pivot_default.xml)");
   app.add_option("--log-level", options->log_level, "trace|debug|info|warn|error|critical|off")
@@ -109,6 +112,7 @@ class HeartbeatThread {
     beat_.name(name);
     beat_.host(HostName());
     beat_.pid(static_cast<int32_t>(getpid()));
+    beat_.robot(node.options().robot);
     beat_.state(msg::STATE_UNCONFIGURED);
     thread_ = std::thread([this] { Loop(); });
   }
@@ -183,6 +187,7 @@ int RunService(Service& service, const CommonOptions& options, const std::string
     Node::Options node_options;
     node_options.name = name;
     node_options.domain = ResolveDomain(options.domain);
+    node_options.robot = ResolveRobot(options.robot);
     node_options.profile_path = ResolveProfilePath(options.profile);
     node = std::make_unique<Node>(node_options);
   } catch (const std::exception& e) {
@@ -197,7 +202,8 @@ int RunService(Service& service, const CommonOptions& options, const std::string
     HeartbeatThread heartbeat(*node, name, loop, counters);
     ServiceContext context{*node, stop, loop, counters,
                            [&heartbeat](const std::string& d) { heartbeat.SetDetail(d); }};
-    spdlog::info("domain {} host {} pid {}", node->options().domain, HostName(), getpid());
+    spdlog::info("domain {}{} host {} pid {}", node->options().domain,
+                 node->options().robot.empty() ? "" : " robot " + node->options().robot, HostName(), getpid());
     try {
       service.OnConfigure(context);
       heartbeat.SetState(msg::STATE_INACTIVE);

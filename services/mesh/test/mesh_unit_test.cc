@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
@@ -47,6 +49,26 @@ TEST(Domain, FlagBeatsEnvironmentBeatsDefault) {
   setenv("PIVOT_DOMAIN", "400", 1);
   EXPECT_THROW(ResolveDomain(std::nullopt), MeshError);
   unsetenv("PIVOT_DOMAIN");
+}
+
+TEST(Robot, FlagBeatsEnvironmentAndBadNamesAreRefusedWithTheirSource) {
+  unsetenv("PIVOT_ROBOT");
+  EXPECT_EQ(ResolveRobot(""), "");
+  setenv("PIVOT_ROBOT", "beta-2", 1);
+  EXPECT_EQ(ResolveRobot(""), "beta-2");
+  EXPECT_EQ(ResolveRobot("alpha_1"), "alpha_1");
+  setenv("PIVOT_ROBOT", "a*", 1);
+  try {
+    ResolveRobot("");
+    FAIL() << "no error for PIVOT_ROBOT=a*";
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("PIVOT_ROBOT"), std::string::npos) << e.what();
+  }
+  unsetenv("PIVOT_ROBOT");
+  for (const std::string& bad : std::vector<std::string>{"*", "robot one", "a/b", "r?", std::string(64, 'x')}) {
+    EXPECT_THROW(ResolveRobot(bad), MeshError) << bad;
+  }
+  EXPECT_NO_THROW(ResolveRobot(std::string(kMaxRobotNameLength, 'x')));
 }
 
 TEST(Profiles, ProjectDefaultIsValid) {
@@ -173,6 +195,74 @@ TEST(Node, TypedAndRawReadersSeeTheSameSamples) {
     std::memcpy(&step, raw[k].bytes.data() + 4, 8);
     EXPECT_EQ(step, k);
   }
+}
+
+// Several robots on one domain (DESIGN §9): a named robot's topics live in its own partition,
+// the unnamed robot's in the default one; pivot/mesh/* topics are shared by all.
+TEST(Node, RobotsHearOnlyTheirOwnTopicsButEveryHeartbeatTopic) {
+  auto named = [](const std::string& name, const std::string& robot) {
+    auto o = TestNodeOptions(name);
+    o.robot = robot;
+    return o;
+  };
+  Node alpha(named("alpha_writer", "alpha"));
+  Node beta(named("beta_writer", "beta"));
+  Node alpha_ear(named("alpha_reader", "alpha"));
+  Node beta_ear(named("beta_reader", "beta"));
+  Node unnamed_ear(TestNodeOptions("unnamed_reader"));
+  struct Heard {
+    std::mutex mutex;
+    std::vector<uint64_t> steps, mesh_steps;
+  };
+  Heard heard[3];  // alpha, beta, unnamed
+  Node* ears[3] = {&alpha_ear, &beta_ear, &unnamed_ear};
+  for (int i = 0; i < 3; ++i) {
+    ears[i]->CreateReader<pivot::robot::JointCommandPubSubType>(
+        "pivot/test/robot_command", profile::kStream, [&heard, i](const pivot::robot::JointCommand& c, const SampleMeta&) {
+          std::lock_guard<std::mutex> lock(heard[i].mutex);
+          heard[i].steps.push_back(c.step());
+        });
+    ears[i]->CreateReader<pivot::robot::JointCommandPubSubType>(
+        "pivot/mesh/test_shared", profile::kStream, [&heard, i](const pivot::robot::JointCommand& c, const SampleMeta&) {
+          std::lock_guard<std::mutex> lock(heard[i].mutex);
+          heard[i].mesh_steps.push_back(c.step());
+        });
+  }
+  auto& alpha_cmd = alpha.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/robot_command", profile::kStream);
+  auto& beta_cmd = beta.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/test/robot_command", profile::kStream);
+  auto& alpha_mesh = alpha.CreateWriter<pivot::robot::JointCommandPubSubType>("pivot/mesh/test_shared", profile::kStream);
+  // Each robot's command writer matches its own robot's reader only; the shared topic's
+  // writer matches all three.
+  ASSERT_TRUE(alpha_mesh.WaitForReaders(3, std::chrono::seconds(20)));
+  ASSERT_TRUE(alpha_cmd.WaitForReaders(1, std::chrono::seconds(20)));
+  ASSERT_TRUE(beta_cmd.WaitForReaders(1, std::chrono::seconds(20)));
+  pivot::robot::JointCommand c;
+  for (uint64_t k = 1; k <= 5; ++k) {
+    c.step(k);
+    ASSERT_TRUE(alpha_cmd.Write(c));
+    c.step(100 + k);
+    ASSERT_TRUE(beta_cmd.Write(c));
+    c.step(200 + k);
+    ASSERT_TRUE(alpha_mesh.Write(c));
+  }
+  auto count = [&](int i, bool mesh) {
+    std::lock_guard<std::mutex> lock(heard[i].mutex);
+    return (mesh ? heard[i].mesh_steps : heard[i].steps).size();
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!(count(0, false) == 5 && count(1, false) == 5 && count(0, true) == 5 && count(1, true) == 5 &&
+           count(2, true) == 5)) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "samples did not arrive";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Still matched as above once everything was delivered: nothing crossed between robots.
+  EXPECT_EQ(alpha_cmd.MatchedReaders(), 1);
+  EXPECT_EQ(beta_cmd.MatchedReaders(), 1);
+  std::lock_guard<std::mutex> la(heard[0].mutex), lb(heard[1].mutex), lu(heard[2].mutex);
+  EXPECT_EQ(heard[0].steps, (std::vector<uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(heard[1].steps, (std::vector<uint64_t>{101, 102, 103, 104, 105}));
+  EXPECT_TRUE(heard[2].steps.empty()) << "the unnamed robot heard a named robot's topic";
+  EXPECT_EQ(heard[2].mesh_steps, (std::vector<uint64_t>{201, 202, 203, 204, 205}));
 }
 
 TEST(Node, RawAndTypedUseOfOneTypeNeedTwoNodes) {

@@ -51,6 +51,10 @@ struct SampleMeta {
   std::string_view publisher_guid;     ///< valid only during the callback
 };
 
+/// Topics every robot shares (pivot/mesh/*: heartbeats): in the default partition whatever
+/// the Node's robot.
+bool IsMeshWideTopic(const std::string& topic);
+
 /// Wall-clock now in nanoseconds since the Unix epoch (the recorder's log time).
 int64_t WallClockNs();
 
@@ -202,6 +206,11 @@ class Node {
   struct Options {
     std::string name = "pivot";   ///< participant name, shows in discovery tools
     int domain = 0;               ///< resolved domain id (ResolveDomain)
+    /// Robot name (ResolveRobot): "" = the default partition. Otherwise every topic of this
+    /// Node lives in the DDS partition of that name, except the mesh-wide ones
+    /// (IsMeshWideTopic), which stay in the default partition so that one `pivot status`
+    /// sees every process of the domain.
+    std::string robot;
     std::string profile_path;     ///< XML profile file (ResolveProfilePath)
     std::string participant_profile = "pivot.participant";
     /// Called for every endpoint discovered or lost on the domain, local ones included.
@@ -276,8 +285,11 @@ class Node {
   Options options_;
   std::unique_ptr<DiscoveryListener> discovery_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;    // the robot's partition
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  // Default partition, for mesh-wide topics; the same objects as above for an unnamed robot.
+  eprosima::fastdds::dds::Publisher* mesh_publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* mesh_subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::shared_ptr<void>> typed_writers_;

@@ -30,11 +30,12 @@ namespace pivot::mesh {
 struct CommonOptions {
   std::string name;                 ///< process name in heartbeats; default: the service's
   std::optional<int> domain;        ///< --domain; else PIVOT_DOMAIN; else 0
+  std::string robot;                ///< --robot; else PIVOT_ROBOT; else "" (ResolveRobot)
   std::string profile;              ///< --profile; else PIVOT_PROFILE; else the default file
   std::string log_level = "info";   ///< trace, debug, info, warn, error, critical, off
 };
 
-/// Adds --name, --domain, --profile, --log-level to `app`.
+/// Adds --name, --domain, --robot, --profile, --log-level to `app`.
 void AddCommonOptions(CLI::App& app, CommonOptions* options);
 
 /// Configures the default spdlog logger: stderr, "[time] [level] [name] message".
