@@ -29,10 +29,14 @@ StateDeadman::StateDeadman(StateDeadmanOptions options)
 
 StateDeadman::Verdict StateDeadman::OnState(std::uint64_t step, TimePoint arrival) {
   if (!armed_) {
-    armed_ = true;
+    // Armed once two states came within the threshold of each other: the stream runs at its
+    // rate. Before that (a robot gateway starting up, discovery settling) gaps are no fault.
+    if (seen_ && step == last_step_) return Verdict::kResent;
+    if (seen_ && arrival - last_arrival_ < threshold_) armed_ = true;
+    seen_ = true;
     last_step_ = step;
     last_arrival_ = arrival;
-    return holding_ ? (sticky_ ? Verdict::kStickyHold : Verdict::kHold) : Verdict::kRun;
+    return Verdict::kRun;
   }
   if (step == last_step_) return Verdict::kResent;
   const TimePoint last_arrival_before = last_arrival_;
@@ -44,8 +48,9 @@ StateDeadman::Verdict StateDeadman::OnState(std::uint64_t step, TimePoint arriva
   const bool realtime = options_.mode == RobotClockMode::kRealtime;
   if (sticky_) return Verdict::kStickyHold;
   if (holding_) {
-    // Lockstep hold while silent: only the very next step shows the robot waited for us.
-    if (next) {
+    // A hold while silent: over at any new state if no plan runs; lockstep: only the very
+    // next step shows the robot waited for us.
+    if (next || !running_) {
       holding_ = false;
       return Verdict::kRun;
     }
@@ -53,7 +58,7 @@ StateDeadman::Verdict StateDeadman::OnState(std::uint64_t step, TimePoint arriva
     moved_on_step_ = before;
     return Verdict::kStickyHold;
   }
-  if (arrival - last_arrival_before >= threshold_) {
+  if (running_ && arrival - last_arrival_before >= threshold_) {
     // The silence ended before the loop woke to see it. Realtime: the hold it would have
     // entered. Lockstep: harmless if this is the next step (the robot waited), else the robot
     // moved on without the controller.
@@ -73,7 +78,7 @@ StateDeadman::Verdict StateDeadman::OnState(std::uint64_t step, TimePoint arriva
 bool StateDeadman::OnSilence(TimePoint now) {
   if (!armed_) return false;
   if (holding_) return true;
-  if (now - last_arrival_ >= threshold_) Enter(SilenceAt(now), options_.mode == RobotClockMode::kRealtime);
+  if (now - last_arrival_ >= threshold_) Enter(SilenceAt(now), running_ && options_.mode == RobotClockMode::kRealtime);
   return holding_;
 }
 

@@ -24,8 +24,17 @@
 //   step after the hold (a jump, or a restarted robot counting from 0) means the robot moved
 //   without the controller: the hold becomes sticky as in realtime.
 //
+// Only a running plan makes a hold sticky. While nothing runs (idle, done, held by command or
+// e-stop) silence is reported the same way but ends at the next new state, whatever its step:
+// no plan's progress depends on it, and a sticky fault there would only need a reset for
+// nothing (a realtime gateway's start-up or a discovery hiccup did that, tests/faults).
+//
 // A re-sent state (the step already answered) is not new: it neither feeds the deadman nor
 // ends a hold (it is answered with the hold posture, which is the same command).
+//
+// The deadman arms once two new states arrived within the threshold of each other: a realtime
+// gateway starting up published step 0 and then paused 17 ms (discovery) before step 1, which
+// would otherwise have held the controller before anything ran.
 #pragma once
 
 #include <chrono>
@@ -62,6 +71,8 @@ class StateDeadman {
 
   explicit StateDeadman(StateDeadmanOptions options);
 
+  // Whether the controller is running a plan now (the loop says so before each call).
+  void SetPlanRunning(bool running) { running_ = running; }
   // A robot state of `step` arrived at `arrival`. kRun or kResent when not holding.
   Verdict OnState(std::uint64_t step, TimePoint arrival);
   // Nothing arrived; it is `now`. Enters the hold when the silence reached the threshold.
@@ -78,7 +89,7 @@ class StateDeadman {
   bool sticky() const { return sticky_; }
   bool armed() const { return armed_; }
   std::uint64_t last_step() const { return last_step_; }
-  // Wall time from the last new state to `now` [s] (0 before the first state).
+  // Wall time from the last new state to `now` [s] (0 before the deadman is armed).
   double SilenceAt(TimePoint now) const;
   // The silence when the current (or last) hold was entered [s].
   double hold_silence_s() const { return hold_silence_s_; }
@@ -91,9 +102,11 @@ class StateDeadman {
 
   StateDeadmanOptions options_;
   TimePoint::duration threshold_;
-  bool armed_ = false;  // a first state was seen
+  bool seen_ = false;   // a first state was seen
+  bool armed_ = false;  // two states within the threshold were seen: the stream runs
   std::uint64_t last_step_ = 0;
   TimePoint last_arrival_{};
+  bool running_ = false;
   bool holding_ = false;
   bool sticky_ = false;
   double hold_silence_s_ = 0.0;

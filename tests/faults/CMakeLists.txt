@@ -9,6 +9,7 @@ if(TARGET pivot_estimator)
   add_dependencies(faults_test pivot_estimator)
 endif()
 foreach(case RobotGatewayKilledMidGoalAbortsNamingTheRobot
+             RobotGatewayKilledRealtimeControllerHoldsWithinThreePeriods
              EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased
              EStopResumeIsAnInterpolatedRecovery
              GarbageOnTheWireDoesNotCrashOrWedgeTheGateways

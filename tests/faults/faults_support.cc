@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <unistd.h>
 
 #include <pivot_idl/controlPubSubTypes.h>
@@ -43,8 +44,13 @@ Watcher::Watcher(int domain, const std::string& name, Options options)
   estop_writer_ = &node_.CreateWriter<pivot::safety::EStopPubSubType>("pivot/safety/estop", prof::kLatched);
   node_.CreateReader<ctl::ControlStatusPubSubType>(
       "pivot/control/status", prof::kStream, [this](const ctl::ControlStatus& s, const pivot::mesh::SampleMeta&) {
+        const auto now = std::chrono::steady_clock::now();
         std::lock_guard<std::mutex> lock(mutex_);
         status_ = s;
+        if (s.hold() != ctl::HOLD_NONE) {
+          ++hold_count_[static_cast<int>(s.hold())];
+          first_hold_.emplace(static_cast<int>(s.hold()), HoldSeen{s, now, status_count_});
+        }
         ++status_count_;
       });
   node_.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
@@ -70,6 +76,12 @@ Watcher::Watcher(int domain, const std::string& name, Options options)
           max_state_gap_ = std::max(max_state_gap_, std::chrono::duration<double>(now - last_state_wall_).count());
         last_state_wall_ = now;
         if (!robot_.empty() && robot_.back().step == x.step) return;  // a re-sent waiting state
+        if (last_new_state_wall_ != std::chrono::steady_clock::time_point{}) {
+          const double gap = std::chrono::duration<double>(now - last_new_state_wall_).count();
+          const double over[4] = {0.010, 0.015, 0.020, 0.050};
+          for (int i = 0; i < 4; ++i) gaps_over_[static_cast<std::size_t>(i)] += gap > over[i];
+        }
+        last_new_state_wall_ = now;
         if (robot_.size() < kMaxStates) robot_.push_back(x);
       });
   node_.CreateReader<pivot::robot::JointCommandPubSubType>(
@@ -183,6 +195,24 @@ long Watcher::StatusCount() const {
   return status_count_;
 }
 
+std::optional<Watcher::HoldSeen> Watcher::FirstHold(ctl::ControlHold kind) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = first_hold_.find(static_cast<int>(kind));
+  if (it == first_hold_.end()) return std::nullopt;
+  return it->second;
+}
+
+long Watcher::HoldCount(ctl::ControlHold kind) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = hold_count_.find(static_cast<int>(kind));
+  return it == hold_count_.end() ? 0 : it->second;
+}
+
+void Watcher::ResetHolds() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  first_hold_.clear();
+}
+
 std::vector<StateSample> Watcher::States() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return robot_;
@@ -237,9 +267,15 @@ double Watcher::MaxStateGap() const {
   return max_state_gap_;
 }
 
+std::array<long, 4> Watcher::StateGapsOver() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return gaps_over_;
+}
+
 void Watcher::ResetGap() {
   std::lock_guard<std::mutex> lock(mutex_);
   max_state_gap_ = 0.0;
+  gaps_over_ = {};
 }
 
 bool Watcher::WaitSim(double dt, std::chrono::milliseconds timeout) const {
@@ -262,11 +298,22 @@ pivot::testing::Subprocess& Mesh::Start(std::vector<std::string> argv, const std
   return *procs_[key];
 }
 
-void Mesh::StartScene(int domain, bool estimator) {
+void Mesh::StartScene(int domain, bool estimator, const std::string& mode) {
   const std::string d = std::to_string(domain);
-  Start({"hrp2_gateway", "--domain", d, "--mode", "lockstep", "--seed", "1", "--force-noise", "0.5", "--box-size",
-         "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction", "0.5"});
-  Start({"pivot_control", "--domain", d});
+  std::vector<std::string> prefix;
+  const char* rt = std::getenv("PIVOT_FAULTS_RT_PRIORITY");
+  realtime_priority_ = mode == "realtime" && !(rt && std::string(rt) == "0") &&
+                       std::system("chrt --fifo 10 true >/dev/null 2>&1") == 0;
+  if (realtime_priority_) prefix = {"chrt", "--fifo", "10"};
+  auto with = [&](std::vector<std::string> argv) {
+    if (!prefix.empty()) argv[0] = pivot::testing::BinDir() + "/" + argv[0];
+    argv.insert(argv.begin(), prefix.begin(), prefix.end());
+    return argv;
+  };
+  Start(with({"hrp2_gateway", "--domain", d, "--mode", mode, "--seed", "1", "--force-noise", "0.5", "--box-size",
+              "0.2", "0.35", "1.2", "--box-mass", "3", "--box-pose", "0.38", "0", "0", "--box-friction", "0.5"}),
+        "hrp2_gateway");
+  Start(with({"pivot_control", "--domain", d, "--robot-mode", mode}), "pivot_control");
   if (estimator && access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) == 0)
     Start({"pivot_estimator", "--domain", d});
   Start({"operator_gateway", "--domain", d, "--box-size", "0.2", "0.35", "1.2", "--box-pose", "0.38", "0", "0",

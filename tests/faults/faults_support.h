@@ -64,6 +64,18 @@ class Watcher {
 
   pivot::control::ControlStatus Status() const;
   long StatusCount() const;
+  // The first controller status of a hold kind (ControlStatus.hold), when it arrived and how
+  // many statuses came before it.
+  struct HoldSeen {
+    pivot::control::ControlStatus status;
+    std::chrono::steady_clock::time_point wall;
+    long index = 0;
+  };
+  std::optional<HoldSeen> FirstHold(pivot::control::ControlHold kind) const;
+  // Statuses that said a hold of this kind so far.
+  long HoldCount(pivot::control::ControlHold kind) const;
+  // Forget the first holds seen (FirstHold then answers from here on; counts stay).
+  void ResetHolds();
   // Robot state samples in arrival order (re-sent states included once per step).
   std::vector<StateSample> States() const;
   std::optional<StateSample> LatestState() const;
@@ -80,6 +92,9 @@ class Watcher {
   // Longest wall-clock gap between two robot states received (re-sent waiting states count) [s];
   // ResetGap starts a new measurement.
   double MaxStateGap() const;
+  // Gaps between two new robot states (re-sent states not counted) longer than 10, 15, 20 and
+  // 50 ms since the last ResetGap.
+  std::array<long, 4> StateGapsOver() const;
   void ResetGap();
   bool WaitSim(double dt, std::chrono::milliseconds timeout) const;
   bool WaitPhase(pivot::control::ControlPhase phase, std::chrono::milliseconds timeout) const;
@@ -91,11 +106,15 @@ class Watcher {
   std::vector<pivot::api::GoalState> states_;
   pivot::control::ControlStatus status_;
   long status_count_ = 0;
+  std::map<int, HoldSeen> first_hold_;
+  std::map<int, long> hold_count_;
   std::vector<StateSample> robot_;
   std::map<std::uint64_t, std::array<double, 30>> commands_;
   bool have_truth_ = false, fell_ = false;
   std::chrono::steady_clock::time_point last_state_wall_{};
   double max_state_gap_ = 0.0;
+  std::chrono::steady_clock::time_point last_new_state_wall_{};
+  std::array<long, 4> gaps_over_{};
   double truth_base_z_ = 0.0;
   long estimates_ = 0;
   std::set<std::string> estimate_writers_;
@@ -116,8 +135,14 @@ class Mesh {
   pivot::testing::Subprocess& Start(std::vector<std::string> argv, const std::string& name = "",
                                     std::vector<std::pair<std::string, std::string>> env = {});
   // The scene of tests/operator_gateway: hrp2_gateway (lockstep, the paper's box at 0.38 m),
-  // pivot_control, optionally pivot_estimator, operator_gateway.
-  void StartScene(int domain, bool estimator);
+  // pivot_control, optionally pivot_estimator, operator_gateway. `mode` "realtime": the robot
+  // gateway runs on the wall clock and the controller is told so (--robot-mode).
+  // In realtime, hrp2_gateway and pivot_control run at SCHED_FIFO priority 10 (`chrt`) when
+  // this process may set it and PIVOT_FAULTS_RT_PRIORITY is not 0: a realtime robot's I/O and
+  // control loop would, and on this 2-core machine shared with compilers the normal scheduler
+  // left 15 ms holes in the state stream (README.md). realtime_priority() says which was used.
+  void StartScene(int domain, bool estimator, const std::string& mode = "lockstep");
+  bool realtime_priority() const { return realtime_priority_; }
   pivot::testing::Subprocess& Get(const std::string& name);
   bool Running(const std::string& name);
   std::string Logs() const;
@@ -126,6 +151,7 @@ class Mesh {
 
  private:
   std::string dir_;
+  bool realtime_priority_ = false;
   std::vector<std::string> order_;
   std::map<std::string, std::unique_ptr<pivot::testing::Subprocess>> procs_;
 };

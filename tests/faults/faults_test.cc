@@ -84,6 +84,14 @@ TEST(Faults, RobotGatewayKilledMidGoalAbortsNamingTheRobot) {
   const auto last = w.Status();
   EXPECT_TRUE(mesh.Running("operator_gateway")) << mesh.Logs();
   EXPECT_TRUE(mesh.Running("pivot_control")) << mesh.Logs();
+  // The controller's own lockstep deadman (0.5 s of wall time) reports the hold and keeps its
+  // status going, but it is no fault: in lockstep the robot cannot have moved without it, and
+  // the goal's verdict stays the operator gateway's.
+  ASSERT_TRUE(WaitUntil([&] { return w.FirstHold(ctl::HOLD_STATE_SILENT).has_value(); }, 10s)) << mesh.Logs();
+  const auto hold = *w.FirstHold(ctl::HOLD_STATE_SILENT);
+  EXPECT_NE(hold.status.phase(), ctl::PHASE_FAULT) << hold.status.message();
+  EXPECT_TRUE(Contains(hold.status.message().to_string(), "(lockstep: resumes at step")) << hold.status.message();
+  EXPECT_GE(hold.status.hold_silence(), 0.5 - 1e-9);
   // Still answering: a new goal is accepted and, with no robot, aborted for the same reason.
   w.Send("after-robot-death", 0.48, 0.0, 0.0);
   ASSERT_TRUE(w.WaitFor("after-robot-death", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
@@ -91,9 +99,100 @@ TEST(Faults, RobotGatewayKilledMidGoalAbortsNamingTheRobot) {
   EXPECT_TRUE(Contains(ReasonOf(w.Find("after-robot-death", api::GOAL_ABORTED)), "the robot went silent"))
       << ReasonOf(w.Find("after-robot-death", api::GOAL_ABORTED));
   std::printf("robot gateway SIGKILLed at sim %.3f s: goal ABORTED %.2f s (wall) later: '%s'; controller "
-              "statuses after the kill: %ld (then %ld more in 0.5 s), its last phase %d '%s'\n",
+              "statuses after the kill: %ld (then %ld more in 0.5 s), its last phase %d '%s'; its lockstep hold "
+              "after %.3f s: '%s'\n",
               sim_at_kill, to_abort, reason.c_str(), status_after - status_at_kill, status_later - status_after,
-              static_cast<int>(last.phase()), last.message().c_str());
+              static_cast<int>(last.phase()), last.message().c_str(), hold.status.hold_silence(),
+              hold.status.message().c_str());
+}
+
+// 1b. The same kill with the robot on its own wall clock (hrp2_gateway --mode realtime, the
+// controller told so): the controller's own deadman holds after 3 periods (15 ms) of silence,
+// says so on its status (PHASE_FAULT, HOLD_STATE_SILENT, "safe hold: no robot state for ...")
+// and keeps publishing it; the operator gateway ABORTS the goal with the controller's reason.
+// The silence figure is the controller's own (ControlStatus.hold_silence, its loop thread's
+// clock). First the robot must keep its 200 Hz here: no hold at all before the kill.
+TEST(Faults, RobotGatewayKilledRealtimeControllerHoldsWithinThreePeriods) {
+  Mesh mesh("robot_kill_rt");
+  mesh.StartScene(kDomain, false, "realtime");
+  Watcher w(kDomain);
+  ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
+  // Can realtime keep up on this machine? Over 2 s of wall time: steps published and the
+  // longest gap between two states the test received.
+  w.ResetGap();
+  const auto s0 = *w.LatestState();
+  const auto t0 = Clock::now();
+  std::this_thread::sleep_for(2s);  // a measurement window, not a wait for an event
+  const auto s1 = *w.LatestState();
+  const double rate = static_cast<double>(s1.step - s0.step) / Seconds(t0);
+  const double idle_gap = w.MaxStateGap();
+  const auto idle_over = w.StateGapsOver();
+  w.ResetGap();
+  w.Send("robot-killed-rt", 0.48, 0.0, 0.0);
+  ASSERT_TRUE(w.WaitFor("robot-killed-rt", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  // Before the goal, a realtime start-up pause can be reported as a (non-sticky) hold: no plan
+  // ran. From here on any hold is a sticky fault that would abort the goal.
+  const long idle_holds = w.HoldCount(ctl::HOLD_STATE_SILENT);
+  w.ResetHolds();
+  auto held_early = [&] { return w.FirstHold(ctl::HOLD_STATE_SILENT).has_value(); };
+  WaitUntil([&] { return w.Status().phase() == ctl::PHASE_MANIPULATE || held_early(); }, 60s);
+  if (!held_early()) w.WaitSim(0.3, 30s);
+  const double goal_gap = w.MaxStateGap();
+  const auto goal_over = w.StateGapsOver();
+  std::printf("realtime (%s): %.1f states/s over 2 s idle; at the test's own (normal priority) reader the "
+              "longest state gap %.1f ms (gaps > 10/15/20/50 ms: %ld/%ld/%ld/%ld), from the goal to the kill "
+              "longest %.1f ms (%ld/%ld/%ld/%ld); controller hold statuses before the goal (idle): %ld\n",
+              mesh.realtime_priority() ? "SCHED_FIFO 10" : "normal priority", rate, idle_gap * 1e3, idle_over[0],
+              idle_over[1], idle_over[2], idle_over[3], goal_gap * 1e3, goal_over[0], goal_over[1], goal_over[2],
+              goal_over[3], idle_holds);
+  const auto before = w.LatestState();
+  ASSERT_FALSE(held_early()) << "the controller held before the kill (realtime did not keep up): "
+                             << w.FirstHold(ctl::HOLD_STATE_SILENT)->status.message() << "\n" << mesh.Logs();
+  ASSERT_EQ(w.Status().phase(), ctl::PHASE_MANIPULATE) << mesh.Logs();
+  const auto t_kill = Clock::now();
+  mesh.Get("hrp2_gateway").Signal(SIGKILL, true);
+  ASSERT_TRUE(mesh.Get("hrp2_gateway").Wait(10s).has_value());
+  ASSERT_TRUE(WaitUntil([&] { return w.FirstHold(ctl::HOLD_STATE_SILENT).has_value(); }, 10s)) << mesh.Logs();
+  const auto hold = *w.FirstHold(ctl::HOLD_STATE_SILENT);
+  const double seen_after_kill = std::chrono::duration<double>(hold.wall - t_kill).count();
+  const auto& st = hold.status;
+  const std::string message = st.message().to_string();
+  EXPECT_EQ(st.phase(), ctl::PHASE_FAULT) << message;
+  EXPECT_TRUE(Contains(message, "safe hold: no robot state for")) << message;
+  EXPECT_TRUE(Contains(message, "(3 periods of 5 ms)")) << message;
+  EXPECT_GE(st.step(), before->step) << "the hold names the last step the controller answered";
+  // The controller's own figure: held after at least 3 periods and at most 3 periods + one
+  // status period of silence (its loop wakes at the deadline).
+  const double periods = st.hold_silence() / 0.005;
+  EXPECT_GE(st.hold_silence(), 0.015 - 1e-9) << message;
+  EXPECT_LE(st.hold_silence(), 0.020) << message;
+  ASSERT_TRUE(w.WaitFor("robot-killed-rt", api::GOAL_ABORTED, 20s)) << mesh.Logs();
+  const double to_abort = Seconds(t_kill);
+  // Still publishing while held (once a period): statuses of the hold keep coming.
+  const long held0 = w.HoldCount(ctl::HOLD_STATE_SILENT);
+  ASSERT_TRUE(WaitUntil([&] { return w.HoldCount(ctl::HOLD_STATE_SILENT) >= held0 + 20; }, 10s)) << mesh.Logs();
+  const auto t_rate = Clock::now();
+  const long held1 = w.HoldCount(ctl::HOLD_STATE_SILENT);
+  std::this_thread::sleep_for(500ms);  // a measurement window for the figure only
+  const double held_rate = static_cast<double>(w.HoldCount(ctl::HOLD_STATE_SILENT) - held1) / Seconds(t_rate);
+  const auto later = w.Status();
+  EXPECT_EQ(later.hold(), ctl::HOLD_STATE_SILENT);
+  EXPECT_EQ(later.phase(), ctl::PHASE_FAULT);
+  EXPECT_EQ(later.step(), st.step()) << "nothing stepped while held";
+  EXPECT_DOUBLE_EQ(later.sequence_time(), st.sequence_time()) << "the plan advanced while held";
+  // The goal: ABORTED with the controller's reason, once.
+  const std::string reason = ReasonOf(w.Find("robot-killed-rt", api::GOAL_ABORTED));
+  EXPECT_TRUE(Contains(reason, "controller fault: safe hold: no robot state for")) << reason;
+  EXPECT_EQ(w.TerminalCount("robot-killed-rt"), 1);
+  EXPECT_TRUE(mesh.Running("operator_gateway")) << mesh.Logs();
+  EXPECT_TRUE(mesh.Running("pivot_control")) << mesh.Logs();
+  EXPECT_TRUE(Contains(mesh.LogOf("pivot_control"), "safe hold: no robot state")) << mesh.LogOf("pivot_control");
+  std::printf("realtime: robot gateway SIGKILLed at sim %.3f s (step %llu): the controller held after %.1f ms = %.2f periods "
+              "of silence (its status), at step %llu, seen by the test %.1f ms after the kill; %.0f held "
+              "statuses/s; goal ABORTED %.3f s after the kill: '%s'\n",
+              before->stamp, static_cast<unsigned long long>(before->step),
+              st.hold_silence() * 1e3, periods, static_cast<unsigned long long>(st.step()), seen_after_kill * 1e3,
+              held_rate, to_abort, reason.c_str());
 }
 
 // 2. E-stop mid-goal on the whole mesh: the robot gateway holds from the period the e-stop
@@ -114,6 +213,12 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   const std::string reason = ReasonOf(w.Find("estopped", api::GOAL_ABORTED));
   EXPECT_TRUE(Contains(reason, "e-stop engaged by 'faults_test': test e-stop mid-goal")) << reason;
   EXPECT_EQ(w.TerminalCount("estopped"), 1);
+  // The controller holds by itself too (pivot/safety/estop): its status says why and its plan
+  // stands still while engaged.
+  ASSERT_TRUE(WaitUntil([&] { return w.FirstHold(ctl::HOLD_ESTOP).has_value(); }, 10s)) << mesh.Logs();
+  const auto estop_hold = *w.FirstHold(ctl::HOLD_ESTOP);
+  EXPECT_TRUE(Contains(estop_hold.status.message().to_string(), "e-stop hold: engaged by 'faults_test'"))
+      << estop_hold.status.message();
   // The robot reports holding; the gateway's log says in which period the e-stop arrived and
   // from which period the robot held.
   ASSERT_TRUE(WaitUntil([&] { auto s = w.LatestState(); return s && s->holding; }, 10s)) << mesh.Logs();
@@ -130,6 +235,10 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   const StateSample h0 = *w.LatestState();
   ASSERT_TRUE(w.WaitSim(1.0, 30s)) << mesh.Logs();
   const StateSample h1 = *w.LatestState();
+  const auto held_status = w.Status();
+  EXPECT_EQ(held_status.hold(), ctl::HOLD_ESTOP) << held_status.message();
+  EXPECT_DOUBLE_EQ(held_status.sequence_time(), estop_hold.status.sequence_time()) << "the plan ran on under the e-stop";
+  EXPECT_GT(held_status.step(), estop_hold.status.step());
   double drift = 0.0;
   for (int i = 0; i < 30; ++i) drift = std::max(drift, std::abs(h1.q[i] - h0.q[i]));
   EXPECT_TRUE(h1.holding);
@@ -145,6 +254,11 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   ASSERT_TRUE(WaitUntil([&] { auto s = w.LatestState(); return s && !s->holding; }, 10s)) << mesh.Logs();
   const std::uint64_t released_at = w.LatestState()->step;
   ASSERT_TRUE(w.WaitSim(1.5, 30s)) << mesh.Logs();
+  // Released, but the controller resumes only on an explicit command (the new goal's reset).
+  const auto after_release = w.Status();
+  EXPECT_EQ(after_release.hold(), ctl::HOLD_ESTOP) << after_release.message();
+  EXPECT_TRUE(Contains(after_release.message().to_string(), "released")) << after_release.message();
+  EXPECT_DOUBLE_EQ(after_release.sequence_time(), estop_hold.status.sequence_time());
   const std::uint64_t until = w.LatestState()->step;
   int joint = -1;
   const double max_step = MaxStepChange(w.States(), before_release, until, &joint);
@@ -154,6 +268,7 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   w.Send("after-estop", 0.48, 0.0, 0.0);
   ASSERT_TRUE(w.WaitFor("after-estop", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
   ASSERT_TRUE(w.WaitFor("after-estop", api::GOAL_EXECUTING, 20s)) << mesh.Logs();
+  ASSERT_TRUE(WaitUntil([&] { return w.Status().hold() == ctl::HOLD_NONE; }, 20s)) << w.Status().message();
   w.Cancel("after-estop");
   EXPECT_TRUE(w.WaitFor("after-estop", api::GOAL_CANCELED, 10s)) << mesh.Logs();
   EXPECT_FALSE(w.Fell());
