@@ -56,17 +56,26 @@ std::string Num(double v) {
 // exactly. Until then the robot stands.
 constexpr double kPlanStartTime = 5.0;
 
-// Every process of a scene: its private domain and the profile given to `pivot`.
-void AddMeshArgs(int domain, const std::string& profile, pivot::launch::ProcessSpec* p) {
-  p->args.insert(p->args.end(), {"--domain", std::to_string(domain)});
-  if (!profile.empty()) p->args.insert(p->args.end(), {"--profile", profile});
+// Where a scene's processes live: its private domain, the robot name (`pivot --robot NAME
+// scenario ...`: several scenes may share a domain, one robot each) and the profile given to
+// `pivot`.
+struct MeshPlace {
+  int domain = 0;
+  std::string robot;
+  std::string profile;
+};
+
+void AddMeshArgs(const MeshPlace& mesh, std::vector<std::string>* args) {
+  args->insert(args->end(), {"--domain", std::to_string(mesh.domain)});
+  if (!mesh.robot.empty()) args->insert(args->end(), {"--robot", mesh.robot});
+  if (!mesh.profile.empty()) args->insert(args->end(), {"--profile", mesh.profile});
 }
 
-pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, int domain,
-                                       const std::string& bin_dir, const std::string& profile) {
+pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, const MeshPlace& mesh,
+                                       const std::string& bin_dir) {
   pivot::launch::LaunchSpec launch;
   launch.name = "scenario " + spec.name;
-  auto common = [&](pivot::launch::ProcessSpec* p) { AddMeshArgs(domain, profile, p); };
+  auto common = [&](pivot::launch::ProcessSpec* p) { AddMeshArgs(mesh, &p->args); };
   pivot::launch::ProcessSpec gw;
   gw.name = "hrp2_gateway";
   gw.command = "hrp2_gateway";
@@ -116,8 +125,8 @@ int FreeLoopbackPort() {
 
 // The operator gateway with the scene's box; required by a `goals:` scene, optional with the
 // console. Added once.
-void AddOperatorGateway(const pivot::scenario::ScenarioSpec& spec, int domain, const std::string& profile,
-                        bool required, pivot::launch::LaunchSpec* launch) {
+void AddOperatorGateway(const pivot::scenario::ScenarioSpec& spec, const MeshPlace& mesh, bool required,
+                        pivot::launch::LaunchSpec* launch) {
   for (auto& p : launch->processes) {
     if (p.name == "operator_gateway") {
       p.required = p.required || required;
@@ -130,22 +139,22 @@ void AddOperatorGateway(const pivot::scenario::ScenarioSpec& spec, int domain, c
   gw.args = {"--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]), "--box-mass", Num(b.mass),
              "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
              "--grasp-height", Num(spec.grasp.height), "--grasp-force", Num(spec.grasp.force)};
-  AddMeshArgs(domain, profile, &gw);
+  AddMeshArgs(mesh, &gw.args);
   gw.required = required;
   launch->processes.push_back(gw);
 }
 
 // --console: the operator console (live view in a browser or Foxglove) and the operator
 // gateway its goal fields talk to, when they are built. Neither is required by the scene.
-void AddConsole(const pivot::scenario::ScenarioSpec& spec, int domain, const std::string& bin_dir,
-                const std::string& profile, int port, pivot::launch::LaunchSpec* launch) {
+void AddConsole(const pivot::scenario::ScenarioSpec& spec, const MeshPlace& mesh, const std::string& bin_dir,
+                int port, pivot::launch::LaunchSpec* launch) {
   if (fs::exists(fs::path(bin_dir) / "operator_gateway"))
-    AddOperatorGateway(spec, domain, profile, /*required=*/false, launch);
+    AddOperatorGateway(spec, mesh, /*required=*/false, launch);
   if (fs::exists(fs::path(bin_dir) / "operator_console")) {
     pivot::launch::ProcessSpec console;
     console.name = console.command = "operator_console";
     console.args = {"--port", std::to_string(port)};
-    AddMeshArgs(domain, profile, &console);
+    AddMeshArgs(mesh, &console.args);
     console.required = false;
     launch->processes.push_back(console);
   }
@@ -160,6 +169,10 @@ struct Progress {
   ctl::PlanResult result;
   bool fell = false;
   double truth_stamp = 0.0;
+  // The last plan the controller finished, and the stamp of its first DONE status: a lockstep
+  // run reaches it at the same step every time, unlike the wall-clock moment the runner sees it.
+  std::string done_plan;
+  double done_stamp = -1.0;
 };
 
 // The recorder has readers for the controller's topics and data already flows through them, so
@@ -231,15 +244,25 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
   const int domain = explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain)
                                      : 100 + static_cast<int>(getpid() % 100);
+  MeshPlace mesh;
+  mesh.domain = domain;
+  mesh.profile = context.common.profile;
+  try {
+    mesh.robot = pivot::mesh::ResolveRobot(context.common.robot);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
   const std::string mcap = (fs::path(out_dir) / "run.mcap").string();
   const std::string log_path = (fs::path(out_dir) / "processes.log").string();
-  std::printf("scenario %s: domain %d, recording %s, process logs %s\n", spec.name.c_str(), domain,
-              mcap.c_str(), log_path.c_str());
+  std::printf("scenario %s: domain %d%s, recording %s, process logs %s\n", spec.name.c_str(), domain,
+              mesh.robot.empty() ? "" : (", robot " + mesh.robot).c_str(), mcap.c_str(), log_path.c_str());
   std::fflush(stdout);
 
   pivot::mesh::Node::Options node_options;
   node_options.name = "pivot-scenario";
   node_options.domain = domain;
+  node_options.robot = mesh.robot;
   node_options.profile_path = pivot::mesh::ResolveProfilePath(context.common.profile);
   pivot::mesh::Node node(node_options);
   pivot::mesh::TopicWatcher watcher;
@@ -261,6 +284,10 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
         std::lock_guard<std::mutex> lock(progress.mutex);
         progress.status = s;
         progress.have_status = true;
+        if (s.phase() == ctl::PHASE_DONE && s.plan_id() != progress.done_plan) {
+          progress.done_plan = s.plan_id();
+          progress.done_stamp = s.stamp();
+        }
       });
   node.CreateReader<ctl::PlanResultPubSubType>(
       "pivot/control/plan_result", pivot::mesh::profile::kEvent,
@@ -283,14 +310,14 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   lo.bin_dir = pivot::launch::ExecutableDir();
   FILE* log = std::fopen(log_path.c_str(), "w");
   lo.out = log ? log : stderr;
-  auto launch = ProcessesFor(spec, domain, lo.bin_dir, context.common.profile);
+  auto launch = ProcessesFor(spec, mesh, lo.bin_dir);
   if (spec.has_goals) {
     if (!fs::exists(fs::path(lo.bin_dir) / "operator_gateway") || !fs::exists(fs::path(lo.bin_dir) / "pivot")) {
       std::fprintf(stderr, "%s: a `goals:` scene needs operator_gateway and pivot in %s\n", file.c_str(),
                    lo.bin_dir.c_str());
       return 2;
     }
-    AddOperatorGateway(spec, domain, context.common.profile, /*required=*/true, &launch);
+    AddOperatorGateway(spec, mesh, /*required=*/true, &launch);
   }
   if (console) {
     const int port = FreeLoopbackPort();
@@ -298,7 +325,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       std::printf("operator console: not available (%s)\n",
                   port == 0 ? "no free loopback port" : "operator_console is not built");
     } else {
-      AddConsole(spec, domain, lo.bin_dir, context.common.profile, port, &launch);
+      AddConsole(spec, mesh, lo.bin_dir, port, &launch);
       std::printf("operator console: http://127.0.0.1:%d/  (Foxglove: open connection ws://127.0.0.1:%d/)\n",
                   port, port);
     }
@@ -326,19 +353,26 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   bool goals_ended = false;
   auto move_argv = [&](size_t i) {
     const auto& g = spec.goals[i];
-    std::vector<std::string> argv = {(fs::path(lo.bin_dir) / "pivot").string(), "--domain", std::to_string(domain)};
-    if (!context.common.profile.empty()) argv.insert(argv.end(), {"--profile", context.common.profile});
+    std::vector<std::string> argv = {(fs::path(lo.bin_dir) / "pivot").string()};
+    AddMeshArgs(mesh, &argv);
     argv.insert(argv.end(), {"move", Num(g.target[0]), Num(g.target[1]), Num(g.target[2]), "--tolerance",
                              Num(g.position_tolerance), "--yaw-tolerance", Num(g.yaw_tolerance), "--id",
                              goal_ids[i], "--answer-timeout", "60"});
     // On the sim clock, so that a lockstep goal scene repeats: the first goal when a sequence
-    // scene's plan would start, the next ones on the next whole 2 s after the previous ended.
+    // scene's plan would start; a next one on the whole 2 s at least 4 s after the previous
+    // goal's last plan finished (when that goal succeeded: its last plan's DONE is a fixed step of
+    // the run), else at least 1 s after the runner saw the previous goal end (a rejected or
+    // aborted goal has no such anchor; that send time follows the wall clock).
     double at = kPlanStartTime;
     if (g.preempt_at > 0.0) {
       at = g.preempt_at;
     } else if (i > 0) {
       std::lock_guard<std::mutex> lock(progress.mutex);
-      at = 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
+      const std::string& previous = goal_ids[i - 1];
+      const bool anchored = goal_exits[i - 1] == 0 && progress.done_stamp >= 0.0 &&
+                            progress.done_plan.compare(0, previous.size(), previous) == 0;
+      at = anchored ? 2.0 * std::ceil((progress.done_stamp + 4.0) / 2.0)
+                    : 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
     }
     argv.insert(argv.end(), {"--at", Num(at)});
     return argv;
@@ -514,6 +548,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     summary = pivot::scenario::ComputeSummary(spec, recorder.Files().empty() ? mcap : recorder.Files().front(), run);
     summary["end_reason"] = end_reason;
     summary["domain"] = domain;
+    summary["robot"] = mesh.robot;
     summary["recording"] = {{"written", rc.written.load()}, {"dropped", rc.dropped.load()},
                             {"lost", rc.lost.load()}};
     results = pivot::scenario::CheckExpectations(spec, summary);

@@ -17,6 +17,7 @@ struct SceneRun {
   int exit_code = -1;
   std::string output;
   nlohmann::json summary;
+  std::string out_dir;  ///< summary.json, run.mcap, processes.log
 };
 
 inline SceneRun RunScene(const std::string& scene, int domain, std::chrono::minutes timeout,
@@ -29,6 +30,7 @@ inline SceneRun RunScene(const std::string& scene, int domain, std::chrono::minu
   SceneRun r;
   r.exit_code = res.exit_code;
   r.output = res.output;
+  r.out_dir = out;
   std::ifstream in(out + "/summary.json");
   if (in) r.summary = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   return r;
