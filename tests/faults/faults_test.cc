@@ -273,11 +273,12 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   EXPECT_TRUE(w.WaitFor("after-estop", api::GOAL_CANCELED, 10s)) << mesh.Logs();
   EXPECT_FALSE(w.Fell());
   for (const char* p : {"hrp2_gateway", "pivot_control", "operator_gateway"}) EXPECT_TRUE(mesh.Running(p)) << p;
-  std::printf("e-stop: received at step %llu, holding from step %llu; goal ABORTED %.3f s (wall) after the write; "
-              "drift while held %.2e rad over 1 s; released at step ~%llu; max joint step over 1.5 s after "
-              "the release %.2e rad (joint %d)\n",
-              static_cast<unsigned long long>(received), static_cast<unsigned long long>(held_from), to_abort, drift,
-              static_cast<unsigned long long>(released_at), max_step, joint);
+  std::printf("e-stop: received at step %llu, holding from step %llu; the controller held from step %llu ('%s'); "
+              "goal ABORTED %.3f s (wall) after the write; drift while held %.2e rad over 1 s; released at step "
+              "~%llu; max joint step over 1.5 s after the release %.2e rad (joint %d)\n",
+              static_cast<unsigned long long>(received), static_cast<unsigned long long>(held_from),
+              static_cast<unsigned long long>(estop_hold.status.step()), estop_hold.status.message().c_str(), to_abort,
+              drift, static_cast<unsigned long long>(released_at), max_step, joint);
 }
 
 // 2b. The interpolated recovery itself, with a commander that keeps moving while the robot holds
