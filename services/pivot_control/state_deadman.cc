@@ -5,7 +5,9 @@
 namespace pivot::pivot_control {
 
 namespace {
-double Seconds(StateDeadman::TimePoint::duration d) { return std::chrono::duration<double>(d).count(); }
+double Seconds(StateDeadman::TimePoint::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 StateDeadman::TimePoint::duration FromSeconds(double s) {
   return std::chrono::round<StateDeadman::TimePoint::duration>(std::chrono::duration<double>(s));
 }
@@ -16,7 +18,8 @@ bool StateDeadmanOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!std::isfinite(period_s) || period_s <= 0.0) return fail("deadman period must be finite and > 0");
+  if (!std::isfinite(period_s) || period_s <= 0.0)
+    return fail("deadman period must be finite and > 0");
   if (realtime_periods < 1) return fail("--deadman-periods must be >= 1");
   if (!std::isfinite(lockstep_timeout_s) || lockstep_timeout_s <= 0.0)
     return fail("--lockstep-deadman must be finite and > 0 s");
@@ -78,7 +81,8 @@ StateDeadman::Verdict StateDeadman::OnState(std::uint64_t step, TimePoint arriva
 bool StateDeadman::OnSilence(TimePoint now) {
   if (!armed_) return false;
   if (holding_) return true;
-  if (now - last_arrival_ >= threshold_) Enter(SilenceAt(now), running_ && options_.mode == RobotClockMode::kRealtime);
+  if (now - last_arrival_ >= threshold_)
+    Enter(SilenceAt(now), running_ && options_.mode == RobotClockMode::kRealtime);
   return holding_;
 }
 
