@@ -33,3 +33,9 @@ pivot_test(pivot_estimator_unit_test
 add_executable(bench_pivot_estimator bench/bench_pivot_estimator.cc)
 target_link_libraries(bench_pivot_estimator PRIVATE pivot_estimator_core pivot_estimator_synth benchmark::benchmark)
 pivot_strict(bench_pivot_estimator)
+
+# Offline: the pipeline on one recorded run (MCAP), scored against its recorded truth
+# (tools/estimator_offline.cc; not a test, not part of the mesh).
+add_executable(estimator_offline tools/estimator_offline.cc)
+target_link_libraries(estimator_offline PRIVATE pivot_estimator_idl pivot_mcap CLI11::CLI11)
+pivot_strict(estimator_offline)
