@@ -13,6 +13,10 @@ processes:
     args: [--mode, realtime, --box-size, "0.2", "0.35", "1.2", --box-mass, "3", --box-pose, "0.38", "0", "0"]
     restart: on-failure
     max_restarts: 2
+  # The controller keeps its lockstep deadman rule (0.5 s of silence, services/pivot_control)
+  # here: the simulated realtime robot at normal priority stalls for 0.2-0.6 s on a loaded
+  # 2-core machine, which the realtime rule (3 periods, sticky) would turn into faults. A real
+  # robot's host, with a hard real-time robot I/O, passes `args: [--robot-mode, realtime]`.
   - name: control
     command: pivot_control
     restart: on-failure
