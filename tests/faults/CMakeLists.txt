@@ -14,11 +14,16 @@ foreach(case RobotGatewayKilledMidGoalAbortsNamingTheRobot
              EStopResumeIsAnInterpolatedRecovery
              GarbageOnTheWireDoesNotCrashOrWedgeTheGateways
              OperatorDisconnectMidGoalTheGoalGoesOn
-             EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn
-             PacketLossTwentyPercentTheFirstCycleCompletes)
-  # (DISABLED_PacketLossTwentyPercentShortGoalSucceeds, about 90 s, is run by hand: README.md.)
+             EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds
+             PacketLossTwentyPercentShortGoalSucceeds)
+  # (PacketLossTwentyPercentTheFirstCycleCompletes, the quick part of the last one, is for by hand.)
   add_test(NAME faults_${case} COMMAND faults_test --gtest_color=no --gtest_filter=Faults.${case})
-  set_tests_properties(faults_${case} PROPERTIES TIMEOUT 180 LABELS "faults;multiprocess"
+  # The whole lossy goal takes 85-110 s alone, up to a few minutes beside other tests.
+  set(_timeout 180)
+  if(case STREQUAL "PacketLossTwentyPercentShortGoalSucceeds")
+    set(_timeout 600)
+  endif()
+  set_tests_properties(faults_${case} PROPERTIES TIMEOUT ${_timeout} LABELS "faults;multiprocess"
     RESOURCE_LOCK pivot_dds_domain_73
     ENVIRONMENT "PIVOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};PIVOT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 endforeach()

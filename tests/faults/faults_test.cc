@@ -585,7 +585,7 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
 // restarts it, the new process publishes estimates again, and the goal goes on meanwhile (the
 // controller does not depend on the estimator's liveness). The goal is 0.5 m ahead (several
 // cycles) so the box is still held when the new estimator joins; it is canceled at the end.
-TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn) {
+TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
   if (access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) != 0) GTEST_SKIP() << "no pivot_estimator";
   const std::string dir = pivot::testing::MakeTempDir("pivot_faults_estimator");
   const std::string spec = dir + "/faults.yaml";
@@ -626,10 +626,10 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn) {
   } stop{launcher};
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << launcher.Output();
-  // 0.5 m ahead: several cycles, so that the box is still held when the new estimator joins (it
-  // publishes only while the hands squeeze the box).
+  // 0.1 m ahead, the kill in the first cycle: the goal's next cycles hold the box again when the
+  // new estimator joins (it publishes only while the hands squeeze the box).
   const std::string id = "estimator-killed";
-  w.Send(id, 0.88, 0.0, 0.0);
+  w.Send(id, 0.48, 0.0, 0.0);
   ASSERT_TRUE(w.WaitFor(id, api::GOAL_ACCEPTED, 10s)) << launcher.Output();
   ASSERT_TRUE(w.WaitPhase(ctl::PHASE_MANIPULATE, 60s)) << launcher.Output();
   ASSERT_TRUE(WaitUntil([&] { return w.EstimateCount() > 0; }, 30s)) << "no estimates before the kill\n"
@@ -670,20 +670,21 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalGoesOn) {
   const auto all = w.StatesOf(id);
   for (std::size_t i = states_before; i < all.size(); ++i) executing_after += all[i].status() == api::GOAL_EXECUTING;
   EXPECT_GT(executing_after, 0) << "the goal did not go on after the estimator died";
-  const auto end = w.Terminal(id);
-  if (end) {
-    EXPECT_FALSE(Contains(end->reason().to_string(), "estimat")) << end->reason();
-  }
   EXPECT_TRUE(launcher.running()) << launcher.Output();
+  // And the goal still succeeds (the must-show).
+  EXPECT_TRUE(WaitUntil([&] { return w.Terminal(id).has_value(); }, 400s)) << "the goal did not end\n"
+                                                                          << launcher.Output();
+  const auto end = w.Terminal(id);
+  ASSERT_TRUE(end.has_value());
+  EXPECT_EQ(end->status(), api::GOAL_SUCCEEDED) << end->reason();
+  EXPECT_FALSE(Contains(end->reason().to_string(), "estimat")) << end->reason();
   std::printf("estimator SIGKILLed (pid %d) at sim %.3f s: restarted as pid %d %.2f s (wall) later, estimates from "
               "the new process %.2f s after the kill (sim %.3f s); %ld estimates before; goal '%s': %d EXECUTING "
               "updates after the kill, %s\n",
               first_pid, sim_at_kill, second_pid, to_restart, to_estimates, sim_at_estimates, estimates_before,
               id.c_str(), executing_after,
-              end ? (std::string("ended ") + std::to_string(static_cast<int>(end->status())) + " '" +
-                     end->reason().to_string() + "'").c_str()
-                  : "still running");
-  if (!w.Terminal(id)) w.Cancel(id);
+              (std::string("ended ") + std::to_string(static_cast<int>(end->status())) + " '" +
+               end->reason().to_string() + "'").c_str());
 }
 
 namespace {
@@ -734,7 +735,7 @@ std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
 // plans, commands, and discovery's DATA too); the controller and the test talk to them over UDP.
 // The short goal is accepted, its first pivot cycle runs to DONE and the next cycle is planned,
 // with nothing aborted; the mesh runs slower (every loss waits for a repair). The whole goal:
-// DISABLED_PacketLossTwentyPercentShortGoalSucceeds, by hand (README.md).
+// PacketLossTwentyPercentShortGoalSucceeds.
 namespace {
 void RunLossyGoal(bool to_the_end) {
   Mesh mesh(to_the_end ? "loss_full" : "loss");
@@ -803,6 +804,6 @@ void RunLossyGoal(bool to_the_end) {
 }  // namespace
 
 TEST(Faults, PacketLossTwentyPercentTheFirstCycleCompletes) { RunLossyGoal(false); }
-// About 85-110 s of wall time (RTF 0.5-0.6 under the loss): over the ~60 s a CTest case may take here,
-// so run by hand (--gtest_also_run_disabled_tests). SUCCEEDED in 5 of 5 runs (README.md).
-TEST(Faults, DISABLED_PacketLossTwentyPercentShortGoalSucceeds) { RunLossyGoal(true); }
+// The must-show itself: the whole goal under the loss. About 85-110 s of wall time alone
+// (RTF 0.5-0.6), more beside other tests: its CTest case has its own longer timeout.
+TEST(Faults, PacketLossTwentyPercentShortGoalSucceeds) { RunLossyGoal(true); }
