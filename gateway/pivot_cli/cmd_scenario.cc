@@ -169,8 +169,9 @@ struct Progress {
   ctl::PlanResult result;
   bool fell = false;
   double truth_stamp = 0.0;
-  // The last plan the controller finished, and the stamp of its first DONE status: a lockstep
-  // run reaches it at the same step every time, unlike the wall-clock moment the runner sees it.
+  // The last plan the controller finished, and the stamp of the status where it turned DONE: a
+  // lockstep run reaches it at the same step every time, unlike the wall-clock moment the runner
+  // sees the goal end.
   std::string done_plan;
   double done_stamp = -1.0;
 };
@@ -282,12 +283,14 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       "pivot/control/status", pivot::mesh::profile::kStream,
       [&](const ctl::ControlStatus& s, const pivot::mesh::SampleMeta&) {
         std::lock_guard<std::mutex> lock(progress.mutex);
-        progress.status = s;
-        progress.have_status = true;
-        if (s.phase() == ctl::PHASE_DONE && s.plan_id() != progress.done_plan) {
+        // A plan ends where the phase turns DONE (a plan being swapped in shows DONE from the
+        // start, after the previous one's DONE: not an end).
+        if (s.phase() == ctl::PHASE_DONE && progress.have_status && progress.status.phase() != ctl::PHASE_DONE) {
           progress.done_plan = s.plan_id();
           progress.done_stamp = s.stamp();
         }
+        progress.status = s;
+        progress.have_status = true;
       });
   node.CreateReader<ctl::PlanResultPubSubType>(
       "pivot/control/plan_result", pivot::mesh::profile::kEvent,
@@ -373,6 +376,8 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
                             progress.done_plan.compare(0, previous.size(), previous) == 0;
       at = anchored ? 2.0 * std::ceil((progress.done_stamp + 4.0) / 2.0)
                     : 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
+      spdlog::debug("goal {}: previous exit {}, last plan done '{}' at {} s, anchored {}", i + 1, goal_exits[i - 1],
+                    progress.done_plan, progress.done_stamp, anchored);
     }
     argv.insert(argv.end(), {"--at", Num(at)});
     return argv;
@@ -411,12 +416,13 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
         }
         if (preempt || goal_exits[cur] != kRunning) {
           goal_ids.push_back(spec.name + "-goal-" + std::to_string(next + 1));
-          std::printf("goal %zu of %zu: pivot move %s %s %s%s\n", next + 1, spec.goals.size(),
+          const auto argv = move_argv(next);
+          std::printf("goal %zu of %zu: pivot move %s %s %s at sim time %s s%s\n", next + 1, spec.goals.size(),
                       Num(spec.goals[next].target[0]).c_str(), Num(spec.goals[next].target[1]).c_str(),
-                      Num(spec.goals[next].target[2]).c_str(),
+                      Num(spec.goals[next].target[2]).c_str(), argv.back().c_str(),
                       preempt ? (" (preempting goal " + std::to_string(cur + 1) + ")").c_str() : "");
           std::fflush(stdout);
-          if (!move.Start(move_argv(next))) {
+          if (!move.Start(argv)) {
             end_reason = "cannot start pivot move";
             break;
           }

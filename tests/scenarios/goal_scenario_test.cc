@@ -45,11 +45,11 @@ TEST(GoalScenarioTest, HalfAMetreAheadSucceedsWithinTheGoalTolerance) {
   ExpectSucceededWithinTolerance(goals[0]);
 }
 
-// A second goal starts from where the first left the box (and the robot). Not in ./pivot test
-// yet: the second goal goes out on the next whole 2 s of sim time after the scene runner saw
-// the first end, which depends on wall-clock timing, and one of its realisations faulted a grasp
-// (2026-12-14: 3 runs SUCCEEDED, 1 ABORTED). Run it with --gtest_also_run_disabled_tests.
-TEST(GoalScenarioTest, DISABLED_TwoGoalsInARowBothSucceed) {
+// A second goal starts from where the first left the box (and the robot). The second goal goes
+// out on the sim clock of the first one's last plan's end (pivot scenario), so the scene repeats:
+// until 2026-12-19 it went out when the runner happened to see the first end, and one of those
+// realisations faulted a grasp (3 SUCCEEDED, 1 ABORTED), so the case was DISABLED_.
+TEST(GoalScenarioTest, TwoGoalsInARowBothSucceed) {
   const SceneRun r = RunGoalScene("goal-two-in-a-row", 46);
   const json& goals = GoalsOf(r, 2);
   if (goals.size() != 2) return;

@@ -32,12 +32,12 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <pivot_idl/controlPubSubTypes.h>
 #include <pivot_idl/robotPubSubTypes.h>
 
 #include "pivot/mcap/reader.h"
+#include "pivot/mcap/typed_decode.h"
 #include "pivot/pivot_estimator/idl_conversions.h"
 #include "pivot/pivot_estimator/pipeline.h"
 #include "pivot/pivot_geometry/box_geometry.h"
@@ -51,19 +51,6 @@ using pivot::pivot_estimator::PlanInfo;
 using pivot::pivot_estimator::StateInput;
 using pivot::pivot_estimator::StatusInput;
 
-template <class PubSubType, class T>
-bool Decode(const pivot::mcap::MessageView& m, T* out) {
-  static PubSubType type;
-  if (m.size < 4) return false;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(m.size));
-  std::memcpy(payload.data, m.data, m.size);
-  payload.length = static_cast<uint32_t>(m.size);
-  try {
-    return type.deserialize(&payload, out);
-  } catch (const std::exception&) {
-    return false;
-  }
-}
 
 struct Truth {
   Eigen::Vector3d base_p, box_p, box_com;
@@ -186,7 +173,7 @@ int main(int argc, char** argv) {
     ++undecodable[topic];  // taken back below once decoded
     if (topic == "pivot/robot/state") {
       pivot::robot::RobotState msg;
-      if (!Decode<pivot::robot::RobotStatePubSubType>(m, &msg)) continue;
+      if (!pivot::mcap::DecodeTyped<pivot::robot::RobotStatePubSubType>(m, &msg)) continue;
       --undecodable[topic];
       StateInput s;
       pivot::pivot_estimator::FromIdl(msg, &s);
@@ -194,7 +181,7 @@ int main(int argc, char** argv) {
       pipeline.AddState(s, &outs);
     } else if (topic == "pivot/control/status") {
       pivot::control::ControlStatus msg;
-      if (!Decode<pivot::control::ControlStatusPubSubType>(m, &msg)) continue;
+      if (!pivot::mcap::DecodeTyped<pivot::control::ControlStatusPubSubType>(m, &msg)) continue;
       --undecodable[topic];
       StatusInput s;
       pivot::pivot_estimator::FromIdl(msg, &s);
@@ -202,14 +189,14 @@ int main(int argc, char** argv) {
       pipeline.AddStatus(s, &outs);
     } else if (topic == "pivot/control/plan") {
       pivot::control::PivotPlan msg;
-      if (!Decode<pivot::control::PivotPlanPubSubType>(m, &msg)) continue;
+      if (!pivot::mcap::DecodeTyped<pivot::control::PivotPlanPubSubType>(m, &msg)) continue;
       --undecodable[topic];
       PlanInfo p;
       pivot::pivot_estimator::FromIdl(msg, &p);
       pipeline.AddPlan(p, &outs);
     } else {
       pivot::robot::GroundTruth g;
-      if (!Decode<pivot::robot::GroundTruthPubSubType>(m, &g)) continue;
+      if (!pivot::mcap::DecodeTyped<pivot::robot::GroundTruthPubSubType>(m, &g)) continue;
       --undecodable[topic];
       Truth t;
       t.base_p = V(g.base().position());

@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "control.h"
 #include "controlPubSubTypes.h"
@@ -23,6 +22,7 @@
 #include "operator_apiPubSubTypes.h"
 #include "pivot/control/support_polygon.h"
 #include "pivot/mcap/reader.h"
+#include "pivot/mcap/typed_decode.h"
 #include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/pivot_geometry/pivot_motion.h"
 #include "pivot/robot_model/kinematics.h"
@@ -146,20 +146,6 @@ const char* GoalStatusName(pivot::api::GoalStatus s) {
   return "UNKNOWN";
 }
 
-// Decodes one CDR payload (with its encapsulation header) with a generated type.
-template <class PubSubType, class T>
-bool Decode(const pivot::mcap::MessageView& m, T* out) {
-  static PubSubType type;
-  if (m.size < 4 || m.size > (1u << 26)) return false;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(m.size));
-  std::memcpy(payload.data, m.data, m.size);
-  payload.length = static_cast<uint32_t>(m.size);
-  try {
-    return type.deserialize(&payload, out);
-  } catch (const std::exception&) {
-    return false;
-  }
-}
 
 // First index i >= from at which f stays in [lo, hi] for at least `hold` seconds (every sample
 // from i to some j with t[j] - t[i] >= hold in the band). Non-finite values are out of band.
@@ -372,7 +358,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
     const std::string& topic = m.channel->topic;
     if (topic == kStateTopic) {
       pivot::robot::RobotState s;
-      if (!Decode<pivot::robot::RobotStatePubSubType>(m, &s)) {
+      if (!pivot::mcap::DecodeTyped<pivot::robot::RobotStatePubSubType>(m, &s)) {
         ++decode_errors;
         continue;
       }
@@ -386,7 +372,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       j.state = x;
     } else if (topic == kTruthTopic) {
       pivot::robot::GroundTruth g;
-      if (!Decode<pivot::robot::GroundTruthPubSubType>(m, &g)) {
+      if (!pivot::mcap::DecodeTyped<pivot::robot::GroundTruthPubSubType>(m, &g)) {
         ++decode_errors;
         continue;
       }
@@ -407,7 +393,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       if (!j.truth) j.truth = x;
     } else if (topic == kStatusTopic) {
       pivot::control::ControlStatus s;
-      if (!Decode<pivot::control::ControlStatusPubSubType>(m, &s)) {
+      if (!pivot::mcap::DecodeTyped<pivot::control::ControlStatusPubSubType>(m, &s)) {
         ++decode_errors;
         continue;
       }
@@ -431,7 +417,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       j.status = x;
     } else if (topic == kPlanResultTopic) {
       pivot::control::PlanResult r;
-      if (!Decode<pivot::control::PlanResultPubSubType>(m, &r)) {
+      if (!pivot::mcap::DecodeTyped<pivot::control::PlanResultPubSubType>(m, &r)) {
         ++decode_errors;
         continue;
       }
@@ -439,7 +425,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       plans.push_back(r);
     } else if (topic == kEstimateTopic) {
       pivot::estimator::ObjectEstimate e;
-      if (!Decode<pivot::estimator::ObjectEstimatePubSubType>(m, &e)) {
+      if (!pivot::mcap::DecodeTyped<pivot::estimator::ObjectEstimatePubSubType>(m, &e)) {
         ++decode_errors;
         continue;
       }
@@ -447,7 +433,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       estimate = e;
     } else if (topic == kGoalStateTopic) {
       pivot::api::GoalState g;
-      if (!Decode<pivot::api::GoalStatePubSubType>(m, &g)) {
+      if (!pivot::mcap::DecodeTyped<pivot::api::GoalStatePubSubType>(m, &g)) {
         ++decode_errors;
         continue;
       }
@@ -462,7 +448,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       it->second.log_time = m.log_time;
     } else if (topic == kGoalTopic) {
       pivot::api::MoveBoxGoal g;
-      if (!Decode<pivot::api::MoveBoxGoalPubSubType>(m, &g)) {
+      if (!pivot::mcap::DecodeTyped<pivot::api::MoveBoxGoalPubSubType>(m, &g)) {
         ++decode_errors;
         continue;
       }
