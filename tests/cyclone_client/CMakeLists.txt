@@ -60,7 +60,7 @@ set_tests_properties(cyclone_mesh_interop_test PROPERTIES RUN_SERIAL TRUE)
 # The operator API end to end (issue 7's last must-show): goals from Cyclone to the gateway.
 if(TARGET operator_gateway)
   pivot_test(cyclone_operator_test SOURCES test/cyclone_operator_test.cc test/mesh_fixture.cc
-    LIBS pivot_test_support pivot_launch LABELS multiprocess TIMEOUT 600)
+    LIBS pivot_test_support pivot_launch pivot_mesh pivot_idl LABELS multiprocess TIMEOUT 900)
   target_include_directories(cyclone_operator_test PRIVATE test)
   add_dependencies(cyclone_operator_test cyclone_move_client hrp2_gateway pivot_control_service
     operator_gateway)

@@ -4,7 +4,7 @@
  * operator API is vendor-neutral.
  *
  *   cyclone_move_client [--domain N] [--cancel-after S] [--timeout S] [--match-timeout S]
- *                       [--settle S] [--strict] [--send-only]
+ *                       [--settle S] [--strict] [--send-only] [--wait-signal]
  *                       GOAL_ID X Y YAW [POSITION_TOLERANCE [YAW_TOLERANCE]]
  *
  * Writes one MoveBoxGoal on pivot/api/goal once the gateway's reader has matched, prints
@@ -17,7 +17,10 @@
  * (discovery completes on each side at its own time); without that proof a missing first
  * ACCEPTED is reported but tolerated, unless --strict. --send-only writes the goal, waits
  * until every matched goal reader acknowledged it and exits 0 without following states
- * (any goal reader will do, e.g. `pivot echo pivot/api/goal`). */
+ * (any goal reader will do, e.g. `pivot echo pivot/api/goal`). --wait-signal is for scripted runs:
+ * once matched and settled the client prints "ready" and writes the goal only on SIGUSR1, so
+ * that a test can time the goal on the mesh's own clock (a lockstep run then repeats whatever
+ * discovery took) while this program still knows nothing but the operator API. */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -30,9 +33,14 @@
 #define MAX_SAMPLES 16
 
 static volatile sig_atomic_t g_interrupted = 0;
+static volatile sig_atomic_t g_go = 0;
 static void on_signal(int sig) {
   (void)sig;
   g_interrupted = 1;
+}
+static void on_go(int sig) {
+  (void)sig;
+  g_go = 1;
 }
 
 static const char *status_name(pivot_api_GoalStatus s) {
@@ -66,6 +74,7 @@ static void usage(FILE *out) {
   fprintf(out,
           "usage: cyclone_move_client [--domain N] [--cancel-after S] [--timeout S]\n"
           "                           [--match-timeout S] [--settle S] [--strict] [--send-only]\n"
+          "                           [--wait-signal]\n"
           "                           GOAL_ID X Y YAW [POS_TOL [YAW_TOL]]\n"
           "  Sends a MoveBoxGoal (world frame: metres, radians; tolerance 0 = the gateway's\n"
           "  default) over Cyclone DDS and follows its GoalState until a final state.\n"
@@ -75,6 +84,7 @@ static void usage(FILE *out) {
           "  --match-timeout S  give up waiting for the gateway's endpoints after S (30)\n"
           "  --send-only        write the goal, wait for its acknowledgement, exit 0\n"
           "  --settle S         after matching, wait up to S (2) for the gateway's history\n"
+          "  --wait-signal      once ready, write the goal only on SIGUSR1\n"
           "  --strict           a missing ACCEPTED is a protocol violation even when the\n"
           "                     gateway's writer may have matched this reader late\n"
           "exit: 0 SUCCEEDED, 3 REJECTED, 4 ABORTED, 5 CANCELED, 6 timeout, 7 protocol\n"
@@ -88,6 +98,7 @@ struct Options {
   double match_timeout_s;
   bool send_only;
   double settle_s;
+  bool wait_signal;
   bool strict;
   const char *goal_id;
   double x, y, yaw, position_tolerance, yaw_tolerance;
@@ -102,6 +113,7 @@ static bool parse_args(int argc, char **argv, struct Options *o) {
   o->yaw_tolerance = 0.0;
   o->send_only = false;
   o->settle_s = 2.0;
+  o->wait_signal = false;
   o->strict = false;
   const char *positional[6];
   int n = 0;
@@ -119,6 +131,8 @@ static bool parse_args(int argc, char **argv, struct Options *o) {
       }
     } else if (strcmp(a, "--send-only") == 0) {
       o->send_only = true;
+    } else if (strcmp(a, "--wait-signal") == 0) {
+      o->wait_signal = true;
     } else if (strcmp(a, "--strict") == 0) {
       o->strict = true;
     } else if (strcmp(a, "--cancel-after") == 0 || strcmp(a, "--timeout") == 0 ||
@@ -213,6 +227,7 @@ int main(int argc, char **argv) {
 
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
+  signal(SIGUSR1, on_go);
 
   int rc = CYC_EXIT_USAGE;
   const dds_entity_t pp = dds_create_participant((dds_domainid_t)opt.domain, NULL, NULL);
@@ -303,6 +318,19 @@ int main(int argc, char **argv) {
     printf("no gateway history within %.1f s (a fresh gateway has none)\n", opt.settle_s);
   }
 
+  if (opt.wait_signal) {
+    printf("ready: waiting for SIGUSR1 to write the goal\n");
+    fflush(stdout);
+    const double t_ready = cyc_now_s();
+    while (!g_go && !g_interrupted && cyc_now_s() - t_ready < opt.match_timeout_s) {
+      dds_sleepfor(DDS_USECS(200));
+    }
+    if (!g_go) {
+      fprintf(stderr, g_interrupted ? "interrupted\n" : "no SIGUSR1 within --match-timeout\n");
+      rc = CYC_EXIT_TIMEOUT;
+      goto done;
+    }
+  }
   dds_return_t wrc = dds_write(w_goal, &goal);
   if (wrc < 0) {
     cyc_report("dds_write(MoveBoxGoal)", wrc);

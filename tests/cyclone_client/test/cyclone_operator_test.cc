@@ -5,11 +5,21 @@
 // Domains 77-79 (tests/README.md: 70-79 deployment).
 #include <gtest/gtest.h>
 
+#include <csignal>
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <sstream>
+#include <thread>
+
+#include <pivot_idl/control.h>
+#include <pivot_idl/controlPubSubTypes.h>
 
 #include "mesh_fixture.h"
+#include "pivot/mesh/node.h"
+#include "pivot/mesh/profiles.h"
 #include "pivot/testing/subprocess.h"
 
 namespace {
@@ -19,6 +29,7 @@ using pivot::cyclone_test::MeshOptions;
 using pivot::cyclone_test::MeshRun;
 using pivot::cyclone_test::MeshSpec;
 using pivot::testing::RunCommand;
+using namespace std::chrono_literals;
 
 // The status words of the client's "goal ID: STATUS ..." lines, in order.
 std::vector<std::string> States(const std::string& output, const std::string& goal_id) {
@@ -41,6 +52,23 @@ std::string Join(const std::vector<std::string>& v) {
   return out;
 }
 
+
+// The controller's clock (stamp of pivot/control/status, sim time), heard with Fast DDS.
+class SimClock {
+ public:
+  explicit SimClock(int domain) : node_(pivot::mesh::Node::Options::For("cyclone_operator_test_clock", domain)) {
+    node_.CreateReader<pivot::control::ControlStatusPubSubType>(
+        "pivot/control/status", pivot::mesh::profile::kStream,
+        [this](const pivot::control::ControlStatus& s, const pivot::mesh::SampleMeta&) {
+          stamp_.store(std::max(stamp_.load(), s.stamp()));
+        });
+  }
+  double stamp() const { return stamp_.load(); }
+
+ private:
+  std::atomic<double> stamp_{-1.0};
+  pivot::mesh::Node node_;
+};
 
 struct GoalRun {
   pivot::testing::RunResult bad, good;
@@ -66,9 +94,30 @@ GoalRun RunBadThenGoodGoal(int domain, const std::string& what) {
   // 0.1 m ahead of the paper box (x = 0.38 m). --strict with a long --settle: the REJECTED
   // above is in the gateway's latched history, so the client writes its goal only once that
   // history has arrived (the gateway's writer has matched it) and must then see every state.
-  run.good = RunCommand({"cyclone_move_client", "--domain", d, "--timeout", "400", "--strict",
-                         "--settle", "60", "cyclone-good-1", "0.48", "0", "0"},
-                        {}, std::chrono::seconds(420));
+  // --wait-signal: the client, ready, writes on SIGUSR1, which this test sends when the
+  // controller's clock reaches 40 s of sim time (the lockstep mesh gets there after ~20 s of
+  // wall time), so that the run repeats whatever discovery took. The clock is read here, with
+  // Fast DDS: the Cyclone client knows only the operator API.
+  SimClock clock(domain);
+  pivot::testing::Subprocess good({"cyclone_move_client", "--domain", d, "--timeout", "400", "--strict",
+                                   "--settle", "60", "--match-timeout", "200", "--wait-signal",
+                                   "cyclone-good-1", "0.48", "0", "0"},
+                                  {}, dir + "/good_client.log");
+  constexpr double kSendAt = 40.0;
+  const bool ready = pivot::testing::WaitUntil(
+      [&] { return good.Output().find("ready:") != std::string::npos || !good.running(); }, 180s);
+  const double ready_at = clock.stamp();
+  EXPECT_TRUE(ready && good.running()) << good.Output();
+  EXPECT_LT(ready_at, kSendAt) << "the client was ready only after the send time";
+  // Polled every millisecond (WaitUntil's 20 ms would be ~40 ms of sim time of jitter).
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (clock.stamp() < kSendAt && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(1ms);
+  EXPECT_GE(clock.stamp(), kSendAt) << "the controller's clock did not reach the send time";
+  std::printf("client ready at sim time %.3f s; SIGUSR1 at %.3f s\n", ready_at, clock.stamp());
+  good.Signal(SIGUSR1);
+  const auto status = good.Wait(450s);
+  run.good.output = good.Output();
+  run.good.exit_code = status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
   std::printf("%s", run.good.output.c_str());
   run.good_states = States(run.good.output, "cyclone-good-1");
   run.mesh_running = mesh.running();
@@ -89,10 +138,10 @@ void ExpectRejectedWithToleranceReason(const pivot::testing::RunResult& bad, con
   EXPECT_GT(reason.size(), 10u) << reason;
 }
 
-// The operator API's semantics seen from Cyclone: the bad goal is REJECTED with a reason; the
-// good goal gets exactly one ACCEPTED, then EXECUTING updates, then exactly one terminal state.
-// Which terminal state depends on the controller (see the must-show below); the order does not.
-TEST(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalRunsToOneTerminalState) {
+// Issue 7's must-show from Cyclone DDS: the bad goal is REJECTED with a reason; the good goal
+// (0.1 m ahead) gets exactly one ACCEPTED, then EXECUTING updates, then exactly one terminal
+// state, and that state is SUCCEEDED.
+TEST(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalSucceeds) {
   const GoalRun run = RunBadThenGoodGoal(77, "goals");
   ExpectRejectedWithToleranceReason(run.bad, run.log);
   const auto& states = run.good_states;
@@ -101,25 +150,10 @@ TEST(CycloneOperatorTest, BadGoalIsRejectedWithAReasonThenAGoodGoalRunsToOneTerm
   EXPECT_NE(run.good.exit_code, 7) << "protocol violation\n" << run.good.output;
   EXPECT_EQ(states.front(), "ACCEPTED") << Join(states);
   for (std::size_t i = 1; i + 1 < states.size(); ++i) EXPECT_EQ(states[i], "EXECUTING") << Join(states);
-  const std::string& last = states.back();
-  EXPECT_TRUE(last == "SUCCEEDED" || last == "ABORTED" || last == "CANCELED") << Join(states);
-  const int expected_exit = last == "SUCCEEDED" ? 0 : last == "ABORTED" ? 4 : 5;
-  EXPECT_EQ(run.good.exit_code, expected_exit) << run.good.output;
-  EXPECT_TRUE(run.mesh_running) << run.log;
-  RecordProperty("good_goal_result", last);
-}
-
-// Issue 7's must-show: the good goal sent from Cyclone DDS SUCCEEDS (0.1 m ahead). Not in
-// ./pivot test yet: it is sent on the wall clock, so its realisation varies, and 1 of 5 runs on
-// 2026-12-14 ABORTED on a grasp that did not settle in its second cycle (4 SUCCEEDED). Run it
-// with --gtest_also_run_disabled_tests --gtest_filter='*MustShow*'.
-TEST(CycloneOperatorTest, DISABLED_MustShowGoodGoalSucceeds) {
-  const GoalRun run = RunBadThenGoodGoal(79, "must-show");
-  ExpectRejectedWithToleranceReason(run.bad, run.log);
-  ASSERT_FALSE(run.good_states.empty()) << run.good.output << "\n--- processes ---\n" << run.log;
-  EXPECT_EQ(run.good_states.front(), "ACCEPTED") << Join(run.good_states);
-  EXPECT_EQ(run.good_states.back(), "SUCCEEDED") << run.good.output << "\n--- processes ---\n" << run.log;
+  EXPECT_EQ(states.back(), "SUCCEEDED") << run.good.output << "\n--- processes ---\n" << run.log;
   EXPECT_EQ(run.good.exit_code, 0) << run.good.output;
+  EXPECT_NE(run.good.output.find("ready: waiting for SIGUSR1"), std::string::npos) << run.good.output;
+  EXPECT_TRUE(run.mesh_running) << run.log;
 }
 
 // A non-finite target is REJECTED; then --cancel-after: CancelGoal from Cyclone -> CANCELED,
