@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 #include <pivot_idl/control.h>
 #include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/gateway.h>
+#include <pivot_idl/gatewayPubSubTypes.h>
 #include <pivot_idl/operator_api.h>
 #include <pivot_idl/operator_apiPubSubTypes.h>
 
@@ -50,6 +52,7 @@ struct Seen {
   int64_t latest_any_ns = 0;
   std::map<std::string, bool> ids;            // ids with a latched state
   std::optional<og::ControlSnapshot> status;  // latest controller status
+  std::optional<pivot::gateway::BoxBelief> belief;  // the gateway's box pose (latched)
 };
 
 std::string GeneratedId() {
@@ -97,6 +100,15 @@ int RunMove(CliContext& context, const MoveArgs& a) {
           seen.latest_any_ns = meta.source_timestamp_ns;
         }
       });
+  pivot::mesh::ReaderBase* belief_reader = nullptr;
+  if (a.relative) {
+    belief_reader = &node->CreateReader<pivot::gateway::BoxBeliefPubSubType>(
+        og::kBoxBeliefTopic, pivot::mesh::profile::kLatched,
+        [&seen](const pivot::gateway::BoxBelief& b, const pivot::mesh::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(seen.mutex);
+          seen.belief = b;
+        });
+  }
   if (a.relative || a.at >= 0.0) {
     node->CreateReader<pivot::control::ControlStatusPubSubType>(
         "pivot/control/status", pivot::mesh::profile::kStream,
@@ -114,6 +126,17 @@ int RunMove(CliContext& context, const MoveArgs& a) {
   }
   // The gateway's latched goal states (transient-local history) arrive right after matching.
   if (state_reader.WaitForWriters(1, std::chrono::seconds(5))) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // And so does the gateway's box belief: the pose a relative goal is taken from.
+  if (belief_reader != nullptr && belief_reader->WaitForWriters(1, std::chrono::seconds(5))) {
+    const auto until = Clock::now() + std::chrono::seconds(2);
+    while (Clock::now() < until) {
+      {
+        std::lock_guard<std::mutex> lock(seen.mutex);
+        if (seen.belief) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   if (a.at >= 0.0) {
     // Scripted runs: the goal goes out on the controller's clock (sim time in a simulation).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -138,16 +161,28 @@ int RunMove(CliContext& context, const MoveArgs& a) {
     }
     double x = a.x, y = a.y, yaw = a.yaw;
     if (a.relative) {
+      // The gateway's own belief first (what it will plan from), else what a gateway without
+      // one (an older build) shows: the controller's estimate, the last goal state.
       std::optional<pivot::pivot_geometry::FloorPose> box;
-      if (seen.status && seen.status->box_estimate_valid) box = seen.status->box_estimate;
-      else if (seen.latest_any)
+      std::string from;
+      if (seen.belief) {
+        box = pivot::pivot_geometry::FloorPose{seen.belief->x(), seen.belief->y(), seen.belief->yaw()};
+        from = "the gateway's " + seen.belief->source().to_string() + " box pose";
+      } else if (seen.status && seen.status->box_estimate_valid) {
+        box = seen.status->box_estimate;
+        from = "the controller's estimate";
+      } else if (seen.latest_any) {
         box = pivot::pivot_geometry::FloorPose{seen.latest_any->box().x(), seen.latest_any->box().y(),
                                                seen.latest_any->box().yaw()};
+        from = "the last goal state";
+      }
       if (!box) {
-        std::fprintf(stderr, "pivot move --relative: no box pose seen yet (no goal state, no controller "
-                             "estimate); give an absolute target\n");
+        std::fprintf(stderr, "pivot move --relative: no box pose seen (no box belief from the gateway, no goal "
+                             "state, no controller estimate); give an absolute target\n");
         return 5;
       }
+      std::fprintf(stderr, "relative to the box at (%.3f, %.3f, %.3f rad), %s\n", box->x, box->y, box->yaw,
+                   from.c_str());
       // X forward and Y left in the box's own frame, YAW added to its heading.
       const double c = std::cos(box->yaw), s = std::sin(box->yaw);
       x = box->x + c * a.x - s * a.y;

@@ -8,11 +8,12 @@ add_executable(operator_gateway_process_test operator_gateway_process_test.cc)
 target_link_libraries(operator_gateway_process_test PRIVATE pivot_test_support pivot_operator_idl pivot_mesh pivot_idl
   GTest::gtest GTest::gtest_main Threads::Threads)
 pivot_strict(operator_gateway_process_test)
-add_dependencies(operator_gateway_process_test operator_gateway hrp2_gateway pivot_control_service)
+add_dependencies(operator_gateway_process_test operator_gateway hrp2_gateway pivot_control_service pivot)
 if(TARGET pivot_estimator)
   add_dependencies(operator_gateway_process_test pivot_estimator)
 endif()
-foreach(case BadGoalsAreRejectedAndNothingMoves CancelMidGoalHoldsTheRobotStanding SecondGoalPreemptsTheFirst)
+foreach(case BadGoalsAreRejectedAndNothingMoves RelativeGoalOnAFreshMeshUsesTheGatewaysBoxPose
+             CancelMidGoalHoldsTheRobotStanding SecondGoalPreemptsTheFirst)
   add_test(NAME operator_gateway_process_${case}
            COMMAND operator_gateway_process_test --gtest_color=no --gtest_filter=OperatorGatewayProcess.${case})
   set_tests_properties(operator_gateway_process_${case} PROPERTIES TIMEOUT 180 LABELS multiprocess

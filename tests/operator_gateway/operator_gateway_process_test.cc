@@ -265,6 +265,26 @@ TEST(OperatorGatewayProcess, BadGoalsAreRejectedAndNothingMoves) {
   EXPECT_TRUE(mesh.AllRunning()) << mesh.Logs();
 }
 
+// `pivot move --relative` on a fresh mesh: no goal ran and nothing measured the box yet, so the
+// target is taken from the gateway's own box belief (pivot/operator/box_belief, here its
+// --box-pose). Only the gateway runs (domain 66): the goal is then ACCEPTED and ABORTED for want
+// of a robot, and what is checked is the target the command resolved and sent.
+TEST(OperatorGatewayProcess, RelativeGoalOnAFreshMeshUsesTheGatewaysBoxPose) {
+  const std::string dir = pivot::testing::MakeTempDir("operator-gateway-relative");
+  Subprocess gateway({"operator_gateway", "--domain", "66", "--box-pose", "0.5", "0.1", "0.2"}, {},
+                     dir + "/operator_gateway.log");
+  const auto move = pivot::testing::RunCommand({"pivot", "--domain", "66", "move", "--relative", "0.1", "0.05",
+                                                "0.1", "--id", "relative-1", "--answer-timeout", "20"},
+                                               {}, 60s);
+  EXPECT_NE(move.output.find("relative to the box at (0.500, 0.100, 0.200 rad), the gateway's configured box pose"),
+            std::string::npos)
+      << move.output << "\n--- gateway ---\n" << gateway.Output();
+  // x = 0.5 + cos(0.2) 0.1 - sin(0.2) 0.05, y = 0.1 + sin(0.2) 0.1 + cos(0.2) 0.05, yaw 0.2 + 0.1.
+  EXPECT_NE(move.output.find("goal 'relative-1': box to (0.588, 0.169, 0.300 rad)"), std::string::npos)
+      << move.output;
+  EXPECT_NE(move.output.find("ACCEPTED"), std::string::npos) << move.output;
+}
+
 // Cancel mid-goal: CANCELED, the controller holds, the robot stands and holds still.
 TEST(OperatorGatewayProcess, CancelMidGoalHoldsTheRobotStanding) {
   Mesh mesh(61);

@@ -249,7 +249,8 @@ bool ReplayOptions::IsValid(std::string* why) const {
 std::string WriterProfileForTopic(const std::string& topic) {
   namespace profile = pivot::mesh::profile;
   if (topic == "pivot/mesh/heartbeat") return profile::kHeartbeat;
-  if (topic == "pivot/api/goal_state" || topic == "pivot/safety/estop") return profile::kLatched;
+  if (topic == "pivot/api/goal_state" || topic == "pivot/safety/estop" || topic == "pivot/operator/box_belief")
+    return profile::kLatched;
   if (topic == "pivot/api/goal" || topic == "pivot/api/cancel") return profile::kEvent;
   return profile::kStream;
 }

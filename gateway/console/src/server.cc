@@ -55,10 +55,12 @@ bool IsEventTopic(const std::string& topic) {
 }
 
 // Topics whose writers keep the last sample for late joiners (DESIGN §3 goal state, the latched
-// plan, e-stops). A transient-local reader gets that history but cannot match a volatile writer,
-// so these get both readers, and samples both deliver are passed on once.
+// plan, e-stops, the operator gateway's box belief). A transient-local reader gets that history
+// but cannot match a volatile writer, so these get both readers, and samples both deliver are
+// passed on once.
 bool IsLatchedTopic(const std::string& topic) {
-  return topic == "pivot/api/goal_state" || topic == "pivot/control/plan" || topic == "pivot/safety/estop";
+  return topic == "pivot/api/goal_state" || topic == "pivot/control/plan" || topic == "pivot/safety/estop" ||
+         topic == "pivot/operator/box_belief";
 }
 
 std::string ContentType(const std::string& path) {

@@ -104,8 +104,10 @@ std::uint32_t Executive::StepsDoneNow() const {
 void Executive::UpdateBoxFromStatus(const ControlSnapshot& s) {
   if (s.box_estimate_valid) {
     box_ = s.box_estimate;
+    box_source_ = "measured";
   } else if (state_ == State::kRunning && s.plan_id == plan_id_ && seen_active_ && Running(s.phase)) {
     box_ = s.box_planned;  // the gateway's own prediction of the moment
+    box_source_ = "predicted";
   }
 }
 
@@ -337,7 +339,10 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         return;
       }
       if (s.phase == Phase::kDone && seen_active_) {
-        if (!s.box_estimate_valid) box_ = cycle_.predicted_final;
+        if (!s.box_estimate_valid) {
+          box_ = cycle_.predicted_final;
+          box_source_ = "predicted";
+        }
         plan_id_.clear();
         state_ = State::kNone;
         if (finish_cycle_) {  // the preempted goal's cycle is over: the new goal starts here

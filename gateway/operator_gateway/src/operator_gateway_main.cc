@@ -12,6 +12,9 @@
 //          silence in wall time aborts the goal naming the robot)
 //   reads  pivot/safety/estop (EStop, latched): engaged -> the active goal ABORTED, new goals
 //          REJECTED until every source released it
+//   writes pivot/operator/box_belief (gateway::BoxBelief, latched): the box pose the next goal
+//          would be planned from, when it changes by more than 0.1 mm / 0.1 mrad (at most
+//          every 0.2 s) or its source changes; `pivot move --relative` resolves against it
 // Never pivot/sim/ground_truth.
 //
 // Every reader decodes through Tolerant<> (pivot/mesh/tolerant_type.h): a sample of garbage bytes is
@@ -33,6 +36,8 @@
 
 #include <pivot_idl/control.h>
 #include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/gateway.h>
+#include <pivot_idl/gatewayPubSubTypes.h>
 #include <pivot_idl/operator_api.h>
 #include <pivot_idl/operator_apiPubSubTypes.h>
 #include <pivot_idl/robot.h>
@@ -81,6 +86,7 @@ class OperatorGateway : public Service {
     state_writer_ = &node.CreateWriter<api::GoalStatePubSubType>("pivot/api/goal_state", og::kGoalStateProfile);
     plan_writer_ = &node.CreateWriter<ctl::PivotPlanPubSubType>("pivot/control/plan", profile::kLatched);
     command_writer_ = &node.CreateWriter<ctl::ControlCommandPubSubType>("pivot/control/command", profile::kEvent);
+    belief_writer_ = &node.CreateWriter<pivot::gateway::BoxBeliefPubSubType>(og::kBoxBeliefTopic, profile::kLatched);
     node.CreateReader<pivot::mesh::Tolerant<api::MoveBoxGoalPubSubType>>(
         "pivot/api/goal", og::kGoalProfile,
         [this](const api::MoveBoxGoal& g, const SampleMeta&) { Push(og::FromIdl(g)); });
@@ -119,6 +125,7 @@ class OperatorGateway : public Service {
     plans_ = &context.counters.Get("plans_sent");
     undecodable_ = &context.counters.Get("undecodable_samples");
     context.set_detail("idle");
+    PublishBelief(true);
   }
 
   int Run(ServiceContext& context) override {
@@ -181,6 +188,7 @@ class OperatorGateway : public Service {
       if (have_stamp) executive_.OnRobotStamp(stamp, arrival, &actions);
       executive_.OnWallTick(Wall(), &actions);
       Publish(context, &actions);
+      PublishBelief(false);
       context.loop.EndCycle();
       ReportUndecodable();
     }
@@ -249,6 +257,20 @@ class OperatorGateway : public Service {
     a->plans.clear();
   }
 
+  void PublishBelief(bool force) {
+    const pg::FloorPose& b = executive_.box_pose();
+    const std::string source = executive_.box_source();
+    const bool moved = std::abs(b.x - belief_.x()) > 1e-4 || std::abs(b.y - belief_.y()) > 1e-4 ||
+                       std::abs(b.yaw - belief_.yaw()) > 1e-4;
+    if (!force && source == belief_.source().to_string() && !(moved && Wall() - belief_wall_ >= 0.2)) return;
+    belief_.x(b.x);
+    belief_.y(b.y);
+    belief_.yaw(b.yaw);
+    belief_.source(source);
+    belief_writer_->Write(belief_);
+    belief_wall_ = Wall();
+  }
+
   // Keeps at most kKeptGoalInstances goal_state instances registered (finished ones go first).
   void Remember(const std::string& id) {
     for (const auto& k : kept_) {
@@ -275,6 +297,9 @@ class OperatorGateway : public Service {
   Writer<api::GoalStatePubSubType>* state_writer_ = nullptr;
   Writer<ctl::PivotPlanPubSubType>* plan_writer_ = nullptr;
   Writer<ctl::ControlCommandPubSubType>* command_writer_ = nullptr;
+  Writer<pivot::gateway::BoxBeliefPubSubType>* belief_writer_ = nullptr;
+  pivot::gateway::BoxBelief belief_;
+  double belief_wall_ = -1e9;
   std::atomic<std::uint64_t>* goals_ = nullptr;
   std::atomic<std::uint64_t>* rejected_ = nullptr;
   std::atomic<std::uint64_t>* plans_ = nullptr;

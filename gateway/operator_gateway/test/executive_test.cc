@@ -128,6 +128,7 @@ class FakeMesh {
 TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
+  EXPECT_STREQ(m.exec().box_source(), "configured");  // nothing measured or planned yet
   m.Goal("ahead", 0.88, 0.0, 0.0);
   ASSERT_EQ(m.plans().size(), 1u);
   EXPECT_TRUE(m.commands().empty());  // an idle controller needs no reset
@@ -148,6 +149,7 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
   const auto& last = m.updates().back();
   EXPECT_EQ(last.status, GoalStatus::kSucceeded);
   EXPECT_NEAR(last.box.x, 0.88, 0.02);
+  EXPECT_STRNE(m.exec().box_source(), "configured");
   EXPECT_EQ(last.steps_done, last.steps_planned);
   // EXECUTING updates came, with growing steps_done.
   std::uint32_t prev = 0;

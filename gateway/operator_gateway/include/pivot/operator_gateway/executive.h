@@ -154,6 +154,9 @@ class Executive {
 
   // Latest estimated box pose and robot stance (what validation and planning use).
   const pg::FloorPose& box_pose() const { return box_; }
+  // Where box_pose() came from: "configured" (the start pose given), "measured" (the
+  // controller's estimate) or "predicted" (the plan's geometry while it runs or after it).
+  const char* box_source() const { return box_source_; }
   Stance robot_stance() const;
   const GoalTracker& tracker() const { return tracker_; }
   const GatewayModel& model() const { return model_; }
@@ -177,6 +180,7 @@ class Executive {
   ExecutiveOptions options_;
   GoalTracker tracker_;
   pg::FloorPose box_;
+  const char* box_source_ = "configured";
 
   // Latest controller status and robot state.
   bool have_status_ = false;

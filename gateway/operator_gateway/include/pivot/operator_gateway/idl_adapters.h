@@ -32,6 +32,8 @@ pivot::control::ControlCommand ToIdl(const CommandRequest& c, std::uint64_t seq)
 // DESIGN §3 with room for 5000 goal ids (Fast DDS's default resource limits allow 10 instances).
 inline constexpr const char* kGoalProfile = "pivot.api.goal";             // goal, cancel
 inline constexpr const char* kGoalStateProfile = "pivot.api.goal_state";  // goal_state
+// The gateway's box belief (idl/gateway.idl), latched: not part of the operator API.
+inline constexpr const char* kBoxBeliefTopic = "pivot/operator/box_belief";
 // Where that file is: env PIVOT_OPERATOR_PROFILE, else the source tree's copy.
 std::string OperatorProfilePath();
 // Validates and loads it into Fast DDS (pivot::mesh::LoadProfiles); call before creating the
