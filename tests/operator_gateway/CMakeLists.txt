@@ -1,7 +1,8 @@
 # operator_gateway across processes (domains 60-69, tests/README.md): hrp2_gateway (lockstep),
 # pivot_control, pivot_estimator and operator_gateway, driven over the public API topics.
-# One CTest entry per case (each well under a minute or two of wall time). The goals that must
-# SUCCEED are DISABLED_ cases of the same executable, run by hand:
+# One CTest entry per case (each well under a minute or two of wall time). Whole goals driven
+# from here are DISABLED_ cases of the same executable (the must-show goals run as scenes in
+# tests/scenarios), run by hand:
 #   build-*/bin/operator_gateway_process_test --gtest_also_run_disabled_tests \
 #       --gtest_filter='OperatorGatewayProcessSucceeds.*'   (PIVOT_BIN_DIR, PIVOT_SOURCE_DIR set)
 add_executable(operator_gateway_process_test operator_gateway_process_test.cc)

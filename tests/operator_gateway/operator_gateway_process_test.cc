@@ -4,9 +4,10 @@
 // Ground truth is read HERE, by the test, to check that nothing moved; the services never read
 // it.
 //
-// The goals that must SUCCEED depend on the controller carrying odometry and the box estimate
-// across plans (lead's work in progress); they are DISABLED_ until those land and are run by
-// hand with --gtest_also_run_disabled_tests (README.md has the figures).
+// The goals that must SUCCEED run in ./pivot test as scenes (tests/scenarios goal_scenario_test:
+// half a metre ahead, two in a row, preemption). The DISABLED_ cases below are the same goals
+// driven from here, run by hand with --gtest_also_run_disabled_tests; of them, "ahead and left"
+// and "30 degrees in place" still end ABORTED / refused (issue 7, README.md has the figures).
 #include <gtest/gtest.h>
 
 #include <cmath>
