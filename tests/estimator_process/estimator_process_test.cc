@@ -95,7 +95,11 @@ std::vector<std::string> Publisher(int domain, const std::vector<std::string>& e
 // The estimator's readers matched the publisher's writers (its own log says so).
 bool Subscribed(const Subprocess& est) {
   const std::string out = est.Output();
-  return out.find("pivot/robot/state: 1 writer(s) matched") != std::string::npos &&
+  // The estimator's writer must have matched both readers of the estimates as well (this test's
+  // listener and the publisher, which paces itself on them): a reader seeing the writer is not
+  // enough (once, in CI, the first 7 estimates went to nobody).
+  const bool heard = out.find("pivot/estimator/object: 2 reader(s) matched") != std::string::npos;
+  return heard && out.find("pivot/robot/state: 1 writer(s) matched") != std::string::npos &&
          out.find("pivot/control/status: 1 writer(s) matched") != std::string::npos &&
          out.find("pivot/control/plan (latched): 1 writer(s) matched") != std::string::npos;
 }

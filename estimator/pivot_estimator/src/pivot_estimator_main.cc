@@ -120,6 +120,14 @@ class EstimatorService : public Service {
                      [&] { return !inbox_.empty() || c.stop.stop_requested(); });
         batch.swap(inbox_);
       }
+      // Readers of the estimates, logged as they change (at most every 100 ms here): discovery
+      // completes on each side at its own time, and a volatile reader this writer has not
+      // matched yet misses what is written now, however matched it looks from its own side.
+      const int readers = writer_->MatchedReaders();
+      if (readers != estimate_readers_) {
+        spdlog::info("pivot/estimator/object: {} reader(s) matched", readers);
+        estimate_readers_ = readers;
+      }
       if (batch.empty()) continue;
       c.loop.BeginCycle();
       for (const Input& in : batch) {
@@ -154,6 +162,7 @@ class EstimatorService : public Service {
 
  private:
   using Input = std::variant<StateInput, StatusInput, PlanInfo>;
+  int estimate_readers_ = 0;
 
   void Push(Input in) {
     {
