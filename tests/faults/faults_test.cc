@@ -581,6 +581,32 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
               udp, raw_sent, other_matched, rejected, bad.size(), dropped.c_str());
 }
 
+namespace {
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The mesh's default profile file with the participant on `transport_id` only (no builtin
+// transports: no shared memory); `descriptors` is inserted after <profiles> (may be empty).
+// Returns "" if the file has no pivot.participant <rtps>.
+std::string DefaultProfileOnTransport(const std::string& transport_id, const std::string& descriptors) {
+  std::string mesh = ReadFile(pivot::testing::SourceDir() + "/deploy/profiles/pivot_default.xml");
+  const std::string participant = "<participant profile_name=\"pivot.participant\" is_default_profile=\"true\">";
+  const auto at = mesh.find(participant);
+  const auto rtps = mesh.find("<rtps>", at);
+  const auto profiles = mesh.find("<profiles>");
+  if (at == std::string::npos || rtps == std::string::npos || profiles == std::string::npos) return {};
+  mesh.insert(rtps + 6, "\n        <userTransports><transport_id>" + transport_id +
+                            "</transport_id></userTransports>"
+                            "\n        <useBuiltinTransports>false</useBuiltinTransports>");
+  mesh.insert(profiles + 10, descriptors);
+  return mesh;
+}
+}  // namespace
+
 // 5. SIGKILL of the estimator mid-goal under `pivot launch` (restart: on-failure): the launcher
 // restarts it, the new process publishes estimates again, and the goal goes on meanwhile (the
 // controller does not depend on the estimator's liveness). The goal is 0.5 m ahead (several
@@ -589,6 +615,18 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
   if (access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) != 0) GTEST_SKIP() << "no pivot_estimator";
   const std::string dir = pivot::testing::MakeTempDir("pivot_faults_estimator");
   const std::string spec = dir + "/faults.yaml";
+  // The estimator talks UDP only. Over Fast DDS's shared-memory transport a process restarted
+  // after SIGKILL can match every writer and still get no data (known Fast DDS SHM issue: e.g.
+  // eProsima/Fast-DDS#5053, #2811): in one CI run of 2026-12-20 the restarted estimator matched
+  // all four of its input writers, got nothing for 40 s and never published.
+  const std::string udp_profile = dir + "/udp_only.xml";
+  {
+    const std::string xml = DefaultProfileOnTransport(
+        "pivot_udp", "\n    <transport_descriptors><transport_descriptor><transport_id>pivot_udp</transport_id>"
+                     "<type>UDPv4</type></transport_descriptor></transport_descriptors>");
+    ASSERT_FALSE(xml.empty()) << "deploy/profiles/pivot_default.xml has no pivot.participant <rtps>";
+    std::ofstream(udp_profile) << xml;
+  }
   {
     std::ofstream f(spec);
     f << "name: faults_estimator\n"
@@ -601,6 +639,7 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
          "    command: pivot_control\n"
          "  - name: estimator\n"
          "    command: pivot_estimator\n"
+         "    args: [--profile, \"" << udp_profile << "\"]\n"
          "    required: false\n"
          "    restart: on-failure\n"
          "    max_restarts: 3\n"
@@ -696,23 +735,11 @@ namespace {
 // lost sample: a lossy link's profile tunes that), and the participant lease is longer (below).
 // Returns {mesh profile, operator profile}.
 std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
-  auto read = [](const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
   const std::regex writer(R"((<data_writer profile_name="[^"]+">))");
   const std::string times =
       "$1\n      <times><heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod></times>";
-  std::string mesh = read(pivot::testing::SourceDir() + "/deploy/profiles/pivot_default.xml");
-  const std::string participant = "<participant profile_name=\"pivot.participant\" is_default_profile=\"true\">";
-  const auto at = mesh.find(participant);
-  const auto rtps = mesh.find("<rtps>", at);
-  if (at == std::string::npos || rtps == std::string::npos) return {};
-  mesh.insert(rtps + 6,
-              "\n        <userTransports><transport_id>pivot_test_lossy_udp</transport_id></userTransports>"
-              "\n        <useBuiltinTransports>false</useBuiltinTransports>");
+  std::string mesh = DefaultProfileOnTransport("pivot_test_lossy_udp", "");
+  if (mesh.empty()) return {};
   mesh = std::regex_replace(mesh, writer, times);
   // The participant's own announcements (SPDP DATA) are dropped too: with a 3 s lease and one
   // announcement a second, three lost in a row made the others drop the participant and rematch
@@ -721,7 +748,7 @@ std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
                             "<leaseDuration><sec>10</sec></leaseDuration>");
   mesh = std::regex_replace(mesh, std::regex(R"(<leaseAnnouncement><sec>1</sec></leaseAnnouncement>)"),
                             "<leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>");
-  std::string api = std::regex_replace(read(pivot::operator_gateway::OperatorProfilePath()), writer, times);
+  std::string api = std::regex_replace(ReadFile(pivot::operator_gateway::OperatorProfilePath()), writer, times);
   const std::string mesh_path = dir + "/lossy_mesh.xml", api_path = dir + "/lossy_operator_api.xml";
   std::ofstream(mesh_path) << mesh;
   std::ofstream(api_path) << api;
