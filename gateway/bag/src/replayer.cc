@@ -14,6 +14,7 @@
 
 #include "pivot/bag/raw_types.h"
 #include "pivot/mcap/reader.h"
+#include "pivot/mesh/latched_topics.h"
 #include "pivot/mesh/profiles.h"
 
 namespace pivot::bag {
@@ -249,8 +250,7 @@ bool ReplayOptions::IsValid(std::string* why) const {
 std::string WriterProfileForTopic(const std::string& topic) {
   namespace profile = pivot::mesh::profile;
   if (topic == "pivot/mesh/heartbeat") return profile::kHeartbeat;
-  if (topic == "pivot/api/goal_state" || topic == "pivot/safety/estop" || topic == "pivot/operator/box_belief")
-    return profile::kLatched;
+  if (pivot::mesh::IsLatchedTopic(topic)) return profile::kLatched;
   if (topic == "pivot/api/goal" || topic == "pivot/api/cancel") return profile::kEvent;
   return profile::kStream;
 }

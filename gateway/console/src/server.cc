@@ -30,6 +30,7 @@
 #include "pivot/console/robot_view.h"
 #include "pivot/idl_codec/idl_codec.h"
 #include "pivot/mesh/errors.h"
+#include "pivot/mesh/latched_topics.h"
 #include "pivot/mesh/profiles.h"
 
 #ifndef PIVOT_CONSOLE_WEB_DIR
@@ -54,14 +55,10 @@ bool IsEventTopic(const std::string& topic) {
          topic == "pivot/control/command";
 }
 
-// Topics whose writers keep the last sample for late joiners (DESIGN §3 goal state, the latched
-// plan, e-stops, the operator gateway's box belief). A transient-local reader gets that history
-// but cannot match a volatile writer, so these get both readers, and samples both deliver are
-// passed on once.
-bool IsLatchedTopic(const std::string& topic) {
-  return topic == "pivot/api/goal_state" || topic == "pivot/control/plan" || topic == "pivot/safety/estop" ||
-         topic == "pivot/operator/box_belief";
-}
+// Latched topics (pivot/mesh/latched_topics.h): a transient-local reader gets their history but
+// cannot match a volatile writer, so these get both readers, and samples both deliver are passed
+// on once.
+using pivot::mesh::IsLatchedTopic;
 
 std::string ContentType(const std::string& path) {
   auto ends = [&](const char* ext) {
