@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
   options.controller.box_mass = bullet.box.mass;
   auto loop_ptr = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
   const int f_rpad = sim.FrameIndex("r_hand_contact"), f_lpad = sim.FrameIndex("l_hand_contact");
+  const int f_rft = sim.FrameIndex("r_wrist_ft"), f_lft = sim.FrameIndex("l_wrist_ft");
+  const int f_chest = sim.FrameIndex("chest");
   auto to_iso = [](const pivot::sim::Pose& p) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
@@ -92,6 +94,14 @@ int main(int argc, char** argv) {
                                          pivot::operator_gateway::FirstCycleLength(plan.steps)));
     std::printf("plan: %d primitives %d steps in full; cycle of %zu items\n", plan.summary.primitives,
                 plan.summary.robot_steps, out->size());
+    for (const pg::PivotStep& s : plan.steps) {
+      if (s.type == pg::StepType::kStep)
+        std::printf("  step  forward %.3f lateral %.3f turn %.1f deg\n", s.distance_m, s.lateral_m,
+                    s.turn_rad * 180 / M_PI);
+      else
+        std::printf("  %s %s %.1f deg %.1f s\n", s.type == pg::StepType::kRotate ? "rotate " : "incline",
+                    pg::VertexName(s.vertex), s.angle_rad * 180 / M_PI, s.duration_s);
+    }
     return true;
   };
   auto steps = pg::PaperTable2Sequence();
@@ -177,6 +187,21 @@ int main(int argc, char** argv) {
       const double tl = std::sqrt(std::max(0.0, st.wrench_left_avg.head<3>().squaredNorm() - o.left_force * o.left_force));
       std::printf("      pads in box: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f  tangential R %5.1f L %5.1f  load %5.1f want %5.1f dz %6.4f\n", pr.x(), pr.y(), pr.z(),
                   pl.x(), pl.y(), pl.z(), tr, tl, o.vertical_load, o.vertical_load_desired, o.vertical_offset);
+      std::printf("      p_s %7.4f %7.4f  desired %7.4f %7.4f  com %7.4f %7.4f  com ref %7.4f %7.4f  margin p_s %6.3f com %6.3f  %s\n",
+                  o.p_s.x(), o.p_s.y(), o.p_s_desired.x(), o.p_s_desired.y(), o.com.x(), o.com.y(),
+                  o.com_reference.x(), o.com_reference.y(), o.balance_margin, o.com_margin,
+                  pivot::control::StepPhaseName(o.step_phase));
+      {
+        const Eigen::Matrix3d Rr = to_iso(sim.FramePose(f_rft)).linear();
+        const Eigen::Matrix3d Rl = to_iso(sim.FramePose(f_lft)).linear();
+        const Eigen::Vector3d Fr = -(Rr * st.wrench_right_avg.head<3>()), Fl = -(Rl * st.wrench_left_avg.head<3>());
+        const Eigen::Vector3d Tr = -(Rr * st.wrench_right_avg.tail<3>()), Tl = -(Rl * st.wrench_left_avg.tail<3>());
+        const Eigen::Vector3d axis = (tru_l - tru_r).normalized();
+        const Eigen::Matrix3d Rc = to_iso(sim.FramePose(f_chest)).linear();
+        std::printf("      chest tilt %.1f deg  base z %.3f\n", std::acos(std::clamp(Rc(2, 2), -1.0, 1.0)) * 180 / M_PI, truth.base.position.z);
+        std::printf("      hand F R %6.1f %6.1f %6.1f  L %6.1f %6.1f %6.1f  tau.pad-line R %6.2f L %6.2f  sum %6.2f\n",
+                    Fr.x(), Fr.y(), Fr.z(), Fl.x(), Fl.y(), Fl.z(), Tr.dot(axis), Tl.dot(axis), Tr.dot(axis) + Tl.dot(axis));
+      }
       if (o.phase == pivot::control::Phase::kFault) break;
     }
     if (o.phase == pivot::control::Phase::kDone) {
