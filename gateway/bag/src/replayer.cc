@@ -153,18 +153,24 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   Clock::time_point t0 = Clock::now();
-  Clock::time_point stall_begin{}, stall_end{};  // the last stall seen
+  Clock::time_point stall_end{};  // end of the last stall seen
   Clock::time_point write_begin{}, write_end{};  // the last write call
+  bool backlog = false;  // the last message was late by a stall or a blocked write
+  // The thread's last clock read outside an intended sleep: any gap after it longer than
+  // kStallGap is a stall, wherever in the loop the thread was held (after a write, before the
+  // spin, between the spin and the write), not only between two reads of the spin.
+  Clock::time_point last_seen = t0;
   for (;;) {
     if (stop.stop_requested() || ring.abort.load(std::memory_order_acquire)) break;
     Item* item = ring.Front();
     if (item == nullptr) {
       if (ring.loaded.load(std::memory_order_acquire) && ring.Front() == nullptr) break;
       std::this_thread::sleep_for(std::chrono::microseconds(200));  // loader behind
+      last_seen = Clock::now();
       continue;
     }
     if (item->pass_start) {
-      t0 = Clock::now();
+      t0 = last_seen = Clock::now();
       ++out->passes;
     }
     const auto due = t0 + std::chrono::nanoseconds(item->offset_ns);
@@ -173,7 +179,6 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
     // the CPU). Nothing in this process can prevent it; messages due during one are counted.
     auto note_stall = [&](Clock::time_point from, Clock::time_point to) {
       if (!fifo || to - from <= kStallGap) return;
-      stall_begin = from;
       stall_end = to;
       out->stall_max_us = std::max(out->stall_max_us, std::chrono::duration<double, std::micro>(to - from).count());
     };
@@ -183,24 +188,21 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       const auto overshoot = std::chrono::duration_cast<std::chrono::microseconds>(woke - wake);
       if (overshoot > spin / 2 && spin < kMaxSpin) spin = std::min(kMaxSpin, 2 * overshoot);
       note_stall(wake, woke);
+      last_seen = woke;
     }
     if (stop.stop_requested() || ring.abort.load(std::memory_order_relaxed)) break;
-    for (auto previous = Clock::now();;) {
+    Clock::time_point ready = last_seen;
+    for (;;) {
       const auto now = Clock::now();
-      note_stall(previous, now);
+      note_stall(ready, now);
+      ready = now;
       if (now >= due) break;
-      previous = now;
       if (fifo) {
         CpuRelax();
       } else {
         std::this_thread::yield();
       }
     }
-    const bool stalled = fifo && due >= stall_begin && due <= stall_end;
-    // Due while the previous write call was still inside Fast DDS (blocked on a lock one of
-    // its own threads held, typically preempted on a loaded machine): late by DDS, not by the
-    // schedule; counted apart.
-    const bool behind_write = due >= write_begin && due < write_end && write_end - write_begin > kStallGap;
     // The publish time is stamped here, right before the write, and handed to Fast DDS:
     // what the write call then spends (locks a DDS thread may hold, transport hand-off) is
     // not the replay's schedule error; it is measured apart as write_time.
@@ -208,13 +210,22 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
                              std::chrono::system_clock::now().time_since_epoch())
                              .count();
     const auto start = Clock::now();
+    note_stall(ready, start);
+    // Held by a stall between falling due and now (the last stall ended after `due`; stalls
+    // are seen up to `start`), or due while the thread was still sending the backlog of one
+    // (the previous message was late by a stall and its write ended after this one fell due).
+    const bool stalled = fifo && (stall_end > due || (backlog && due < write_end));
+    // Due while the previous write call was still inside Fast DDS (blocked on a lock one of
+    // its own threads held, typically preempted on a loaded machine): late by DDS, not by the
+    // schedule; counted apart.
+    const bool behind_write = due >= write_begin && due < write_end && write_end - write_begin > kStallGap;
     const eprosima::fastrtps::Time_t stamp(static_cast<int32_t>(wall_ns / 1000000000),
                                            static_cast<uint32_t>(wall_ns % 1000000000));
     if (item->writer->dds()->write_w_timestamp(&item->sample, item->handle, stamp) !=
         ReturnCode_t::RETCODE_OK) {
       ++out->write_errors;
     }
-    const auto end = Clock::now();
+    const auto end = last_seen = Clock::now();
     write_begin = start;
     write_end = end;
     const double lateness_us = std::chrono::duration<double, std::micro>(start - due).count();
@@ -226,6 +237,7 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
         ++out->behind_write;
       }
     }
+    backlog = lateness_us >= kStallLateUs && (stalled || behind_write);
     out->write_time.Add(std::chrono::duration<double, std::micro>(end - start).count());
     ++out->published;
     position->store(item->log_time, std::memory_order_relaxed);
