@@ -18,7 +18,7 @@
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
 
-#include "../scenarios/scene_run.h"
+#include "pivot/testing/scene_run.h"
 #include "pivot/idl_codec/idl_codec.h"
 #include "pivot/mcap/reader.h"
 #include "pivot/mesh/node.h"

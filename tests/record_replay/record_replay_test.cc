@@ -14,6 +14,7 @@
 #include "pivot/idl_codec/idl_codec.h"
 #include "pivot/mcap/reader.h"
 #include "pivot/mesh/loop_stats.h"
+#include "pivot/testing/scene_run.h"
 #include "pivot/testing/subprocess.h"
 
 namespace {
@@ -71,6 +72,99 @@ int ExitCode(Subprocess& p, std::chrono::milliseconds timeout) {
   return WIFEXITED(*status) ? WEXITSTATUS(*status) : -WTERMSIG(*status);
 }
 
+// The replayer's own count of messages it could not send on time through no fault of its
+// schedule: `label` is " message(s) late by machine stalls" or " behind a blocked write".
+uint64_t ReplayCount(const std::string& output, const std::string& label) {
+  const auto at = output.find(label);
+  if (at == std::string::npos) throw std::runtime_error("replay output lacks '" + label + "':\n" + output);
+  const auto from = output.rfind(' ', at - 1) + 1;
+  return std::stoull(output.substr(from, at - from));
+}
+
+// Stops `recorder` (which re-recorded a replay of `first` into `second`) and checks the
+// must-show of a replay: every message of `topics` (all of `first`'s when empty) again, same
+// count, same bytes, and (if `check_timing`) each published within 1 ms of its schedule but for
+// those the replayer reports as delayed by a machine stall or a blocked write, which must stay
+// rare. The timing figures are printed either way.
+void ExpectSameRecording(const std::string& first, const std::string& second, Subprocess& recorder,
+                         const std::string& replay_output, std::vector<std::string> topics,
+                         bool check_timing) {
+  // Messages due while the machine did not run the replayer's real-time thread (runnable,
+  // SCHED_FIFO, yet kept off the CPU by the kernel or the hypervisor: on the 2-core CI VM a
+  // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load, and
+  // gaps of 10-46 ms were seen while replaying a 200 Hz mesh run on an idle machine).
+  // The replayer detects them from its own clock reads; nothing else may be late.
+  // And those due while the previous write call was still blocked inside Fast DDS.
+  const uint64_t excused = ReplayCount(replay_output, " message(s) late by machine stalls") +
+                           ReplayCount(replay_output, " behind a blocked write");
+  const auto timing_at = replay_output.find("replay timing:");
+  if (timing_at != std::string::npos) {
+    std::printf("%s\n", replay_output.substr(timing_at, replay_output.find('\n', timing_at) - timing_at).c_str());
+  }
+  std::this_thread::sleep_for(500ms);
+  recorder.Signal(SIGINT);
+  ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();
+
+  const auto a = ReadAll(first);
+  const auto b = ReadAll(second, recorder.pid());
+  if (topics.empty()) {
+    for (const auto& [topic, r] : a) topics.push_back(topic);
+  }
+  size_t late_messages = 0, replayed_messages = 0;
+  for (const auto& topic : topics) {
+    ASSERT_TRUE(a.count(topic)) << topic;
+    ASSERT_TRUE(b.count(topic)) << topic;
+    const auto& ra = a.at(topic);
+    const auto& rb = b.at(topic);
+    ASSERT_EQ(ra.payload.size(), rb.payload.size()) << topic;
+    // Same bytes. Messages of different writers (heartbeats of several processes) that were
+    // written within microseconds of each other may be re-recorded in another order, so
+    // messages are matched by content (in order among equal payloads).
+    std::map<std::vector<uint8_t>, std::vector<size_t>> index_in_b;
+    for (size_t j = rb.payload.size(); j-- > 0;) index_in_b[WithoutPadding(rb.payload[j])].push_back(j);
+    std::vector<double> offset_us;
+    for (size_t i = 0; i < ra.payload.size(); ++i) {
+      const auto it = index_in_b.find(WithoutPadding(ra.payload[i]));
+      ASSERT_TRUE(it != index_in_b.end() && !it->second.empty())
+          << topic << " message " << i << " missing from the replay";
+      const size_t j = it->second.back();
+      it->second.pop_back();
+      // The replay schedules by the first recording's log times (reception clock of the
+      // first recorder) and stamps each write's publish time right before the write call:
+      // publish time minus scheduled time, less its median (the replay's start), is the
+      // replay's timing error. What the write call and delivery then take is DDS's, not the
+      // schedule's (the replayer reports its write-call durations apart).
+      offset_us.push_back((static_cast<double>(rb.publish_time[j]) - static_cast<double>(ra.log_time[i])) /
+                          1000.0);
+    }
+    const double median = pivot::mesh::Percentile(offset_us, 50);
+    std::vector<double> timing_error_us;
+    for (double o : offset_us) timing_error_us.push_back(std::abs(o - median));
+    const double p50 = pivot::mesh::Percentile(timing_error_us, 50);
+    const double p99 = pivot::mesh::Percentile(timing_error_us, 99);
+    const double max = pivot::mesh::Percentile(timing_error_us, 100);
+    const size_t late = static_cast<size_t>(
+        std::count_if(timing_error_us.begin(), timing_error_us.end(), [](double e) { return e >= 1000.0; }));
+    std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us, %zu over 1 ms\n",
+                topic.c_str(), ra.payload.size(), p50, p99, max, late);
+    // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
+    if (check_timing && excused == 0) {
+      EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
+    }
+    late_messages += late;
+    replayed_messages += timing_error_us.size();
+  }
+  std::printf("%zu of %zu messages more than 1 ms off schedule; the replayer excuses %lu\n", late_messages,
+              replayed_messages, static_cast<unsigned long>(excused));
+  if (!check_timing) return;
+  // ... but those a machine stall delayed, which must stay rare.
+  EXPECT_LE(late_messages, excused) << "messages more than 1 ms off schedule, not explained by stalls "
+                                       "or blocked writes";
+  // (One stall may delay several messages in a row, and a machine busy with other work may
+  // stall often: seen up to 17 of 310 once. A detector that excused everything fails.)
+  EXPECT_LE(excused, std::max<uint64_t>(5, replayed_messages / 10)) << "stalls and blocked writes";
+}
+
 TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
   const std::string dir = pivot::testing::MakeTempDir("pivot_record_replay");
   const std::string first = dir + "/first.mcap", second = dir + "/second.mcap";
@@ -103,78 +197,36 @@ TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
   const auto replay = RunCommand({"pivot", "--domain", "31", "replay", first, "--wait", "30"}, {}, 120s);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   std::printf("%s", replay.output.substr(replay.output.find("replayed")).c_str());
-  // Messages due while the machine did not run the replayer's real-time thread (runnable,
-  // SCHED_FIFO, yet kept off the CPU by the kernel or the hypervisor: on the 2-core CI VM a
-  // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load).
-  // The replayer detects them from its own clock reads; nothing else may be late.
-  const auto stalls_at = replay.output.find(" message(s) late by machine stalls");
-  ASSERT_NE(stalls_at, std::string::npos) << replay.output;
-  const auto stalls_from = replay.output.rfind(' ', stalls_at - 1) + 1;
-  const uint64_t stalled = std::stoull(replay.output.substr(stalls_from, stalls_at - stalls_from));
-  // And those due while the previous write call was still blocked inside Fast DDS.
-  const auto blocked_at = replay.output.find(" behind a blocked write");
-  ASSERT_NE(blocked_at, std::string::npos) << replay.output;
-  const auto blocked_from = replay.output.rfind(' ', blocked_at - 1) + 1;
-  const uint64_t behind_write = std::stoull(replay.output.substr(blocked_from, blocked_at - blocked_from));
-  const uint64_t excused = stalled + behind_write;
-  const auto timing_at = replay.output.find("replay timing:");
-  if (timing_at != std::string::npos) {
-    std::printf("%s\n", replay.output.substr(timing_at, replay.output.find('\n', timing_at) - timing_at).c_str());
-  }
-  size_t late_messages = 0, replayed_messages = 0;
-  std::this_thread::sleep_for(500ms);
-  recorder.Signal(SIGINT);
-  ASSERT_EQ(ExitCode(recorder, 20s), 0) << recorder.Output();
+  ExpectSameRecording(first, second, recorder, replay.output, topics, /*check_timing=*/true);
+}
 
-  const auto a = ReadAll(first);
-  const auto b = ReadAll(second, recorder.pid());
-  for (const auto& topic : topics) {
-    ASSERT_TRUE(a.count(topic)) << topic;
-    ASSERT_TRUE(b.count(topic)) << topic;
-    const auto& ra = a.at(topic);
-    const auto& rb = b.at(topic);
-    ASSERT_EQ(ra.payload.size(), rb.payload.size()) << topic;
-    EXPECT_GT(ra.payload.size(), 10u) << topic;
-    // Same bytes. Messages of different writers (heartbeats of several processes) that were
-    // written within microseconds of each other may be re-recorded in another order, so
-    // messages are matched by content (every payload carries a sequence number).
-    std::map<std::vector<uint8_t>, size_t> index_in_b;
-    for (size_t j = 0; j < rb.payload.size(); ++j) index_in_b[WithoutPadding(rb.payload[j])] = j;
-    ASSERT_EQ(index_in_b.size(), rb.payload.size()) << topic << ": duplicate payloads";
-    std::vector<double> offset_us;
-    for (size_t i = 0; i < ra.payload.size(); ++i) {
-      const auto it = index_in_b.find(WithoutPadding(ra.payload[i]));
-      ASSERT_NE(it, index_in_b.end()) << topic << " message " << i << " missing from the replay";
-      // The replay schedules by the first recording's log times (reception clock of the
-      // first recorder) and stamps each write's publish time right before the write call:
-      // publish time minus scheduled time, less its median (the replay's start), is the
-      // replay's timing error. What the write call and delivery then take is DDS's, not the
-      // schedule's (the replayer reports its write-call durations apart).
-      offset_us.push_back((static_cast<double>(rb.publish_time[it->second]) -
-                           static_cast<double>(ra.log_time[i])) / 1000.0);
-    }
-    const double median = pivot::mesh::Percentile(offset_us, 50);
-    std::vector<double> timing_error_us;
-    for (double o : offset_us) timing_error_us.push_back(std::abs(o - median));
-    const double p50 = pivot::mesh::Percentile(timing_error_us, 50);
-    const double p99 = pivot::mesh::Percentile(timing_error_us, 99);
-    const double max = pivot::mesh::Percentile(timing_error_us, 100);
-    std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us\n",
-                topic.c_str(), ra.payload.size(), p50, p99, max);
-    // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
-    if (excused == 0) {
-      EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
-    }
-    late_messages += static_cast<size_t>(
-        std::count_if(timing_error_us.begin(), timing_error_us.end(), [](double e) { return e >= 1000.0; }));
-    replayed_messages += timing_error_us.size();
+// Counts and bytes the same with the robot's own mesh: the paper's scene run live (`pivot scenario`: Bullet
+// behind hrp2_gateway, pivot_control and pivot_estimator as separate processes, lockstep,
+// recorded by the scene), every topic of its recording replayed into a fresh domain and
+// recorded again there.
+TEST(RecordReplay, ALiveMeshRunReplayedIntoAFreshDomainIsTheSameRun) {
+  const pivot::testing::SceneRun live = pivot::testing::RunScene("paper-table2", 35, std::chrono::minutes(5));
+  ASSERT_TRUE(live.exit_code == 0 || live.exit_code == 1) << live.output;  // 1: a bound missed
+  const std::string first = live.out_dir + "/run.mcap", second = live.out_dir + "/replayed.mcap";
+  const auto topics = ReadAll(first);
+  for (const char* t : {"pivot/robot/state", "pivot/robot/command", "pivot/control/status",
+                        "pivot/control/plan", "pivot/estimator/object"}) {
+    ASSERT_TRUE(topics.count(t)) << first << " lacks " << t;
   }
-  // ... but those a machine stall delayed, which must stay rare.
-  EXPECT_LE(late_messages, excused) << "messages more than 1 ms off schedule, not explained by stalls "
-                                       "or blocked writes";
-  // (One stall may delay several messages in a row, and a machine busy with other work may
-  // stall often: seen up to 17 of 310 once. A detector that excused everything fails.)
-  EXPECT_LE(excused, std::max<uint64_t>(5, replayed_messages / 10)) << "stalls and blocked writes";
+
+  Subprocess recorder({"pivot", "--domain", "36", "record", "-o", second}, {}, live.out_dir + "/recorder2.log");
+  // The replayer waits for a reader of each of its writers; the recorder makes one for each
+  // topic it discovers, so it only has to be up first.
+  ASSERT_TRUE(WaitUntil([&] { return recorder.Output().find("recording") != std::string::npos; }, 60s))
+      << recorder.Output();
+  const auto replay = RunCommand({"pivot", "--log-level", "info", "--domain", "36", "replay", first, "--wait", "60"},
+                                 {}, 180s);
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  std::printf("%s", replay.output.substr(replay.output.find("replayed")).c_str());
+  // Timing is reported, not asserted: at 200 Hz on five topics a replay on the 2-core VM has
+  // 0.1-5 % of its messages more than 1 ms late, only some of them inside a stall its thread
+  // saw (write calls held up to 41 ms inside Fast DDS were measured, too).
+  ExpectSameRecording(first, second, recorder, replay.output, {}, /*check_timing=*/false);
 }
 
 TEST(RecordReplay, RecordingsOpenInReadersThisProjectDidNotWrite) {

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene_run.h"
+#include "pivot/testing/scene_run.h"
 
 namespace {
 
