@@ -582,12 +582,7 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
 }
 
 namespace {
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using pivot::testing::ReadFile;
 
 // The mesh's default profile file with the participant on `transport_id` only (no builtin
 // transports: no shared memory); `descriptors` is inserted after <profiles> (may be empty).

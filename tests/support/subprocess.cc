@@ -69,12 +69,14 @@ Subprocess::~Subprocess() {
   }
 }
 
-std::string Subprocess::Output() const {
-  std::ifstream in(output_path_);
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
 }
+
+std::string Subprocess::Output() const { return ReadFile(output_path_); }
 
 void Subprocess::Signal(int signal_number, bool group) const {
   if (running()) kill(group ? -pid_ : pid_, signal_number);

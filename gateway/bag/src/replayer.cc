@@ -212,8 +212,9 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
     const auto start = Clock::now();
     note_stall(ready, start);
     // Held by a stall between falling due and now (the last stall ended after `due`; stalls
-    // are seen up to `start`), or due while the thread was still sending the backlog of one
-    // (the previous message was late by a stall and its write ended after this one fell due).
+    // are seen up to `start`), or due while the thread was still sending a backlog (the
+    // previous message was late by a stall or a blocked write, and its write ended after this
+    // one fell due).
     const bool stalled = fifo && (stall_end > due || (backlog && due < write_end));
     // Due while the previous write call was still inside Fast DDS (blocked on a lock one of
     // its own threads held, typically preempted on a loaded machine): late by DDS, not by the

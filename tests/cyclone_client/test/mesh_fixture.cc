@@ -57,10 +57,7 @@ bool MeshRun::running() const { return !ended_->load(); }
 
 std::string MeshRun::Log() const {
   if (log_) std::fflush(log_);
-  std::ifstream in(log_path_);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return pivot::testing::ReadFile(log_path_);
 }
 
 int Count(const std::string& text, const std::string& needle) {

@@ -18,6 +18,8 @@ std::string BinDir();
 std::string SourceDir();
 /// A fresh directory under /tmp, removed by nobody (tests leave their evidence behind).
 std::string MakeTempDir(const std::string& prefix);
+/// The whole content of a file ("" if it cannot be read).
+std::string ReadFile(const std::string& path);
 
 class Subprocess {
  public:
