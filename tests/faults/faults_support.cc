@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <stdexcept>
 #include <unistd.h>
 
 #include <pivot_idl/controlPubSubTypes.h>
@@ -287,12 +289,42 @@ bool Watcher::WaitPhase(ctl::ControlPhase phase, std::chrono::milliseconds timeo
   return WaitUntil([&] { return Status().phase() == phase; }, timeout);
 }
 
-Mesh::Mesh(const std::string& tag) : dir_(pivot::testing::MakeTempDir("pivot_faults_" + tag)) {}
+std::string DefaultProfileOnTransport(const std::string& transport_id, const std::string& descriptors) {
+  std::string mesh = pivot::testing::ReadFile(pivot::testing::SourceDir() + "/deploy/profiles/pivot_default.xml");
+  const std::string participant = "<participant profile_name=\"pivot.participant\" is_default_profile=\"true\">";
+  const auto at = mesh.find(participant);
+  const auto rtps = mesh.find("<rtps>", at);
+  const auto profiles = mesh.find("<profiles>");
+  if (at == std::string::npos || rtps == std::string::npos || profiles == std::string::npos) return {};
+  mesh.insert(rtps + 6, "\n        <userTransports><transport_id>" + transport_id +
+                            "</transport_id></userTransports>"
+                            "\n        <useBuiltinTransports>false</useBuiltinTransports>");
+  mesh.insert(profiles + 10, descriptors);
+  return mesh;
+}
+
+std::string WriteUdpOnlyProfile(const std::string& dir) {
+  const std::string xml = DefaultProfileOnTransport(
+      "pivot_udp", "\n    <transport_descriptors><transport_descriptor><transport_id>pivot_udp</transport_id>"
+                   "<type>UDPv4</type></transport_descriptor></transport_descriptors>");
+  if (xml.empty()) return {};
+  const std::string path = dir + "/udp_only.xml";
+  std::ofstream(path) << xml;
+  return path;
+}
+
+Mesh::Mesh(const std::string& tag)
+    : dir_(pivot::testing::MakeTempDir("pivot_faults_" + tag)), udp_profile_(WriteUdpOnlyProfile(dir_)) {
+  if (udp_profile_.empty())
+    throw std::runtime_error("deploy/profiles/pivot_default.xml has no pivot.participant <rtps>");
+}
 
 pivot::testing::Subprocess& Mesh::Start(std::vector<std::string> argv, const std::string& name,
                                         std::vector<std::pair<std::string, std::string>> env) {
   const std::string key = name.empty() ? argv[0] : name;
   const std::string log = dir_ + "/" + key + ".log";
+  if (std::none_of(env.begin(), env.end(), [](const auto& kv) { return kv.first == "PIVOT_PROFILE"; }))
+    env.emplace_back("PIVOT_PROFILE", udp_profile_);
   procs_[key] = std::make_unique<pivot::testing::Subprocess>(std::move(argv), std::move(env), log);
   if (std::find(order_.begin(), order_.end(), key) == order_.end()) order_.push_back(key);
   return *procs_[key];

@@ -127,7 +127,21 @@ class Watcher {
   pivot::mesh::ReaderBase* state_reader_ = nullptr;
 };
 
+// The mesh's default profile file (deploy/profiles/pivot_default.xml) with the participant on
+// `transport_id` only (no builtin transports: no shared memory); `descriptors` is inserted after
+// <profiles> (may be empty). Returns "" if the file has no pivot.participant <rtps>.
+std::string DefaultProfileOnTransport(const std::string& transport_id, const std::string& descriptors);
+
+// Writes `dir`/udp_only.xml, the default profile on one UDPv4 transport; returns its path ("" as
+// DefaultProfileOnTransport).
+std::string WriteUdpOnlyProfile(const std::string& dir);
+
 // The mesh's processes by name; logs in one fresh folder. Destruction SIGKILLs what still runs.
+// Every process runs on the UDP-only profile (PIVOT_PROFILE, unless `env` or a --profile flag
+// names another): each case SIGKILLs processes, and over Fast DDS's shared-memory transport a
+// process started after a SIGKILL on the same domain can match every writer and still get no
+// data (known Fast DDS SHM issue, e.g. eProsima/Fast-DDS#5053, #2811). It hit the restarted
+// estimator in one CI run and, once, a fresh lockstep robot in the garbage case (never stepped).
 class Mesh {
  public:
   explicit Mesh(const std::string& tag);
@@ -151,6 +165,7 @@ class Mesh {
 
  private:
   std::string dir_;
+  std::string udp_profile_;
   bool realtime_priority_ = false;
   std::vector<std::string> order_;
   std::map<std::string, std::unique_ptr<pivot::testing::Subprocess>> procs_;

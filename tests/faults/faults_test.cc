@@ -308,9 +308,11 @@ TEST(Faults, EStopResumeIsAnInterpolatedRecovery) {
   w.EStop(false, "");
   ASSERT_TRUE(WaitUntil([&] { auto s = w.LatestState(); return s && !s->holding; }, 10s)) << mesh.Logs();
   const StateSample resumed = *w.LatestState();
-  // The gap the commander opened while the robot held.
+  // The gap the commander opened while the robot held. The commander answers the state of this
+  // step after the robot published it, so its command can reach the watcher a little later.
+  ASSERT_TRUE(WaitUntil([&] { return w.CommandOf(resumed.step).has_value(); }, 10s))
+      << "no command answered step " << resumed.step << "\n" << mesh.Logs();
   const auto command = w.CommandOf(resumed.step);
-  ASSERT_TRUE(command.has_value());
   double gap = 0.0;
   for (int i = 0; i < 30; ++i) gap = std::max(gap, std::abs((*command)[i] - resumed.q[i]));
   EXPECT_GT(gap, 0.1) << "the commander should be well ahead of the held posture";
@@ -581,27 +583,6 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
               udp, raw_sent, other_matched, rejected, bad.size(), dropped.c_str());
 }
 
-namespace {
-using pivot::testing::ReadFile;
-
-// The mesh's default profile file with the participant on `transport_id` only (no builtin
-// transports: no shared memory); `descriptors` is inserted after <profiles> (may be empty).
-// Returns "" if the file has no pivot.participant <rtps>.
-std::string DefaultProfileOnTransport(const std::string& transport_id, const std::string& descriptors) {
-  std::string mesh = ReadFile(pivot::testing::SourceDir() + "/deploy/profiles/pivot_default.xml");
-  const std::string participant = "<participant profile_name=\"pivot.participant\" is_default_profile=\"true\">";
-  const auto at = mesh.find(participant);
-  const auto rtps = mesh.find("<rtps>", at);
-  const auto profiles = mesh.find("<profiles>");
-  if (at == std::string::npos || rtps == std::string::npos || profiles == std::string::npos) return {};
-  mesh.insert(rtps + 6, "\n        <userTransports><transport_id>" + transport_id +
-                            "</transport_id></userTransports>"
-                            "\n        <useBuiltinTransports>false</useBuiltinTransports>");
-  mesh.insert(profiles + 10, descriptors);
-  return mesh;
-}
-}  // namespace
-
 // 5. SIGKILL of the estimator mid-goal under `pivot launch` (restart: on-failure): the launcher
 // restarts it, the new process publishes estimates again, and the goal goes on meanwhile (the
 // controller does not depend on the estimator's liveness). The goal is 0.5 m ahead (several
@@ -610,18 +591,6 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
   if (access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) != 0) GTEST_SKIP() << "no pivot_estimator";
   const std::string dir = pivot::testing::MakeTempDir("pivot_faults_estimator");
   const std::string spec = dir + "/faults.yaml";
-  // The estimator talks UDP only. Over Fast DDS's shared-memory transport a process restarted
-  // after SIGKILL can match every writer and still get no data (known Fast DDS SHM issue: e.g.
-  // eProsima/Fast-DDS#5053, #2811): in one CI run of 2026-12-20 the restarted estimator matched
-  // all four of its input writers, got nothing for 40 s and never published.
-  const std::string udp_profile = dir + "/udp_only.xml";
-  {
-    const std::string xml = DefaultProfileOnTransport(
-        "pivot_udp", "\n    <transport_descriptors><transport_descriptor><transport_id>pivot_udp</transport_id>"
-                     "<type>UDPv4</type></transport_descriptor></transport_descriptors>");
-    ASSERT_FALSE(xml.empty()) << "deploy/profiles/pivot_default.xml has no pivot.participant <rtps>";
-    std::ofstream(udp_profile) << xml;
-  }
   {
     std::ofstream f(spec);
     f << "name: faults_estimator\n"
@@ -634,7 +603,6 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
          "    command: pivot_control\n"
          "  - name: estimator\n"
          "    command: pivot_estimator\n"
-         "    args: [--profile, \"" << udp_profile << "\"]\n"
          "    required: false\n"
          "    restart: on-failure\n"
          "    max_restarts: 3\n"
@@ -642,7 +610,11 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
          "    command: operator_gateway\n"
          "    args: [--box-size, \"0.2\", \"0.35\", \"1.2\", --box-mass, \"3\", --box-pose, \"0.38\", \"0\", \"0\"]\n";
   }
-  pivot::testing::Subprocess launcher({"pivot", "--domain", kD, "launch", spec, "--grace", "3"}, {}, dir + "/launch.log");
+  // The launcher's children inherit PIVOT_PROFILE: the suite's UDP-only profile (Mesh).
+  const std::string udp_profile = WriteUdpOnlyProfile(dir);
+  ASSERT_FALSE(udp_profile.empty()) << "deploy/profiles/pivot_default.xml has no pivot.participant <rtps>";
+  pivot::testing::Subprocess launcher({"pivot", "--domain", kD, "launch", spec, "--grace", "3"},
+                                      {{"PIVOT_PROFILE", udp_profile}}, dir + "/launch.log");
   // The launcher's children run in their own process groups: stop them through the launcher,
   // and SIGKILL any it leaves behind (by pid, from its log).
   struct Stop {
@@ -743,7 +715,7 @@ std::pair<std::string, std::string> WriteLossyProfiles(const std::string& dir) {
                             "<leaseDuration><sec>10</sec></leaseDuration>");
   mesh = std::regex_replace(mesh, std::regex(R"(<leaseAnnouncement><sec>1</sec></leaseAnnouncement>)"),
                             "<leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>");
-  std::string api = std::regex_replace(ReadFile(pivot::operator_gateway::OperatorProfilePath()), writer, times);
+  std::string api = std::regex_replace(pivot::testing::ReadFile(pivot::operator_gateway::OperatorProfilePath()), writer, times);
   const std::string mesh_path = dir + "/lossy_mesh.xml", api_path = dir + "/lossy_operator_api.xml";
   std::ofstream(mesh_path) << mesh;
   std::ofstream(api_path) << api;
