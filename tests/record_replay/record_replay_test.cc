@@ -73,7 +73,7 @@ int ExitCode(Subprocess& p, std::chrono::milliseconds timeout) {
 }
 
 // The replayer's own count of messages it could not send on time through no fault of its
-// schedule: `label` is " message(s) late by machine stalls" or " behind a blocked write".
+// schedule: `label` is " message(s) late by machine stalls" or " behind earlier write calls".
 uint64_t ReplayCount(const std::string& output, const std::string& label) {
   const auto at = output.find(label);
   if (at == std::string::npos) throw std::runtime_error("replay output lacks '" + label + "':\n" + output);
@@ -84,8 +84,8 @@ uint64_t ReplayCount(const std::string& output, const std::string& label) {
 // Stops `recorder` (which re-recorded a replay of `first` into `second`) and checks the
 // must-show of a replay: every message of `topics` (all of `first`'s when empty) again, same
 // count, same bytes, and (if `check_timing`) each published within 1 ms of its schedule but for
-// those the replayer reports as delayed by a machine stall or a blocked write, which must stay
-// rare. The timing figures are printed either way.
+// those the replayer reports as delayed by a machine stall or earlier write calls, which must
+// stay rare. The timing figures are printed either way.
 void ExpectSameRecording(const std::string& first, const std::string& second, Subprocess& recorder,
                          const std::string& replay_output, std::vector<std::string> topics,
                          bool check_timing) {
@@ -94,9 +94,10 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
   // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load, and
   // gaps of 10-46 ms were seen while replaying a 200 Hz mesh run on an idle machine).
   // The replayer detects them from its own clock reads; nothing else may be late.
-  // And those due while the previous write call was still blocked inside Fast DDS.
+  // And those due while the previous write call was still inside Fast DDS (one blocked call,
+  // or a burst of messages due within microseconds written back to back).
   const uint64_t excused = ReplayCount(replay_output, " message(s) late by machine stalls") +
-                           ReplayCount(replay_output, " behind a blocked write");
+                           ReplayCount(replay_output, " behind earlier write calls");
   const auto timing_at = replay_output.find("replay timing:");
   if (timing_at != std::string::npos) {
     std::printf("%s\n", replay_output.substr(timing_at, replay_output.find('\n', timing_at) - timing_at).c_str());
@@ -122,7 +123,7 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
     // messages are matched by content (in order among equal payloads).
     std::map<std::vector<uint8_t>, std::vector<size_t>> index_in_b;
     for (size_t j = rb.payload.size(); j-- > 0;) index_in_b[WithoutPadding(rb.payload[j])].push_back(j);
-    std::vector<double> offset_us;
+    std::vector<double> offset_us, arrival_us;
     for (size_t i = 0; i < ra.payload.size(); ++i) {
       const auto it = index_in_b.find(WithoutPadding(ra.payload[i]));
       ASSERT_TRUE(it != index_in_b.end() && !it->second.empty())
@@ -136,7 +137,13 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
       // schedule's (the replayer reports its write-call durations apart).
       offset_us.push_back((static_cast<double>(rb.publish_time[j]) - static_cast<double>(ra.log_time[i])) /
                           1000.0);
+      arrival_us.push_back((static_cast<double>(rb.log_time[j]) - static_cast<double>(ra.log_time[i])) / 1000.0);
     }
+    // Reported only: when the second recorder received each message (its log time) against the
+    // schedule, which adds what DDS and the recorder's threads took.
+    const double arrival_median = pivot::mesh::Percentile(arrival_us, 50);
+    std::vector<double> arrival_error_us;
+    for (double o : arrival_us) arrival_error_us.push_back(std::abs(o - arrival_median));
     const double median = pivot::mesh::Percentile(offset_us, 50);
     std::vector<double> timing_error_us;
     for (double o : offset_us) timing_error_us.push_back(std::abs(o - median));
@@ -145,8 +152,13 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
     const double max = pivot::mesh::Percentile(timing_error_us, 100);
     const size_t late = static_cast<size_t>(
         std::count_if(timing_error_us.begin(), timing_error_us.end(), [](double e) { return e >= 1000.0; }));
-    std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us, %zu over 1 ms\n",
-                topic.c_str(), ra.payload.size(), p50, p99, max, late);
+    const size_t late_arrivals = static_cast<size_t>(
+        std::count_if(arrival_error_us.begin(), arrival_error_us.end(), [](double e) { return e >= 1000.0; }));
+    std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us, %zu over 1 ms; "
+                "at the recorder p99 %.0f us, max %.0f us, %zu over 1 ms\n",
+                topic.c_str(), ra.payload.size(), p50, p99, max, late,
+                pivot::mesh::Percentile(arrival_error_us, 99), pivot::mesh::Percentile(arrival_error_us, 100),
+                late_arrivals);
     // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
     if (check_timing && excused == 0) {
       EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
@@ -159,10 +171,10 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
   if (!check_timing) return;
   // ... but those a machine stall delayed, which must stay rare.
   EXPECT_LE(late_messages, excused) << "messages more than 1 ms off schedule, not explained by stalls "
-                                       "or blocked writes";
+                                       "or earlier write calls";
   // (One stall may delay several messages in a row, and a machine busy with other work may
   // stall often: seen up to 17 of 310 once. A detector that excused everything fails.)
-  EXPECT_LE(excused, std::max<uint64_t>(5, replayed_messages / 10)) << "stalls and blocked writes";
+  EXPECT_LE(excused, std::max<uint64_t>(5, replayed_messages / 10)) << "stalls and messages behind earlier write calls";
 }
 
 TEST(RecordReplay, ReplayIntoAFreshDomainReproducesTheRecording) {
@@ -223,10 +235,10 @@ TEST(RecordReplay, ALiveMeshRunReplayedIntoAFreshDomainIsTheSameRun) {
                                  {}, 180s);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   std::printf("%s", replay.output.substr(replay.output.find("replayed")).c_str());
-  // Timing is reported, not asserted: at 200 Hz on five topics a replay on the 2-core VM has
-  // 0.1-5 % of its messages more than 1 ms late, only some of them inside a stall its thread
-  // saw (write calls held up to 41 ms inside Fast DDS were measured, too).
-  ExpectSameRecording(first, second, recorder, replay.output, {}, /*check_timing=*/false);
+  // Timing as for the probe: every message within 1 ms of its schedule but those a counted
+  // machine stall held or that fell due while earlier write calls were still inside Fast DDS
+  // (up to 9 messages of a mesh recording fall due within 0.5 ms).
+  ExpectSameRecording(first, second, recorder, replay.output, {}, /*check_timing=*/true);
 }
 
 TEST(RecordReplay, RecordingsOpenInReadersThisProjectDidNotWrite) {

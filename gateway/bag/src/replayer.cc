@@ -117,6 +117,7 @@ struct PublisherResult {
   uint64_t write_errors = 0;
   uint64_t stalled = 0;
   uint64_t behind_write = 0;
+  uint64_t short_spin = 0;
   double stall_max_us = 0;
   Histogram lateness;
   Histogram write_time;
@@ -136,6 +137,16 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
   constexpr auto kStallGap = std::chrono::microseconds(200);
   // A stalled message is counted when the stall made it this late (a margin under 1 ms).
   constexpr double kStallLateUs = 900.0;
+  // RT throttling: Linux runs SCHED_FIFO threads at most sched_rt_runtime_us of every
+  // sched_rt_period_us (by default 0.95 s of 1 s) and keeps them off the CPU for the rest. A
+  // replay of the live mesh (~800 msg/s in lockstep periods of 3-5 ms) spinning 2 ms before
+  // each message ran nearly all the time and in 3 of 4 runs was held 8-48 ms at once. So the
+  // thread keeps its running share under kMaxDuty: measured over kDutyWindow, when the last
+  // or the current window is over it, the thread sleeps until kShortSpin before a message
+  // instead of `spin` (a wake-up later than that shows as a stall).
+  constexpr double kMaxDuty = 0.8;
+  constexpr auto kDutyWindow = std::chrono::milliseconds(100);
+  constexpr auto kShortSpin = std::chrono::microseconds(300);
   bool fifo = false;
   if (realtime) {
     sched_param param{};
@@ -154,19 +165,28 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
   }
   Clock::time_point t0 = Clock::now();
   Clock::time_point stall_end{};  // end of the last stall seen
-  Clock::time_point write_begin{}, write_end{};  // the last write call
-  bool backlog = false;  // the last message was late by a stall or a blocked write
+  Clock::time_point write_end{};  // end of the last write call
   // The thread's last clock read outside an intended sleep: any gap after it longer than
   // kStallGap is a stall, wherever in the loop the thread was held (after a write, before the
   // spin, between the spin and the write), not only between two reads of the spin.
   Clock::time_point last_seen = t0;
+  Clock::time_point window_start = t0;
+  Clock::duration asleep{0};  // slept in the current duty window
+  double last_duty = 0.0;     // running share of the previous window
+  auto duty_now = [&](Clock::time_point now) {
+    const auto elapsed = now - window_start;
+    const double run = std::chrono::duration<double>(elapsed - asleep).count();
+    return elapsed > kDutyWindow / 5 ? run / std::chrono::duration<double>(elapsed).count() : 0.0;
+  };
   for (;;) {
     if (stop.stop_requested() || ring.abort.load(std::memory_order_acquire)) break;
     Item* item = ring.Front();
     if (item == nullptr) {
       if (ring.loaded.load(std::memory_order_acquire) && ring.Front() == nullptr) break;
+      const auto before = Clock::now();
       std::this_thread::sleep_for(std::chrono::microseconds(200));  // loader behind
       last_seen = Clock::now();
+      asleep += last_seen - before;
       continue;
     }
     if (item->pass_start) {
@@ -174,7 +194,18 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       ++out->passes;
     }
     const auto due = t0 + std::chrono::nanoseconds(item->offset_ns);
-    const auto wake = due - spin;
+    {
+      const auto now = Clock::now();
+      if (now - window_start >= kDutyWindow) {
+        last_duty = duty_now(now);
+        window_start = now;
+        asleep = Clock::duration::zero();
+      }
+    }
+    const bool throttle = std::max(last_duty, duty_now(Clock::now())) > kMaxDuty;
+    const auto window = throttle ? std::chrono::microseconds(kShortSpin) : spin;
+    if (throttle) ++out->short_spin;
+    const auto wake = due - window;
     // A stall: the runnable SCHED_FIFO thread was not run (the kernel or the hypervisor kept
     // the CPU). Nothing in this process can prevent it; messages due during one are counted.
     auto note_stall = [&](Clock::time_point from, Clock::time_point to) {
@@ -182,11 +213,12 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       stall_end = to;
       out->stall_max_us = std::max(out->stall_max_us, std::chrono::duration<double, std::micro>(to - from).count());
     };
-    if (Clock::now() < wake) {
+    if (const auto before = Clock::now(); before < wake) {
       SleepUntil(wake, stop, ring.abort);
       const auto woke = Clock::now();
+      asleep += woke - before;
       const auto overshoot = std::chrono::duration_cast<std::chrono::microseconds>(woke - wake);
-      if (overshoot > spin / 2 && spin < kMaxSpin) spin = std::min(kMaxSpin, 2 * overshoot);
+      if (!throttle && overshoot > spin / 2 && spin < kMaxSpin) spin = std::min(kMaxSpin, 2 * overshoot);
       note_stall(wake, woke);
       last_seen = woke;
     }
@@ -212,14 +244,15 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
     const auto start = Clock::now();
     note_stall(ready, start);
     // Held by a stall between falling due and now (the last stall ended after `due`; stalls
-    // are seen up to `start`), or due while the thread was still sending a backlog (the
-    // previous message was late by a stall or a blocked write, and its write ended after this
-    // one fell due).
-    const bool stalled = fifo && (stall_end > due || (backlog && due < write_end));
-    // Due while the previous write call was still inside Fast DDS (blocked on a lock one of
-    // its own threads held, typically preempted on a loaded machine): late by DDS, not by the
-    // schedule; counted apart.
-    const bool behind_write = due >= write_begin && due < write_end && write_end - write_begin > kStallGap;
+    // are seen up to `start`).
+    const bool stalled = fifo && stall_end > due;
+    // Due while the previous write call was still inside Fast DDS: late by DDS, not by the
+    // schedule; counted apart. Either one call blocked (on a lock one of Fast DDS's own threads
+    // held, typically preempted on a loaded machine), or several ordinary ones in a row (a mesh
+    // recording has up to 9 messages within 0.5 ms: a recorder that was not run, then read
+    // what had queued; written back to back at a few hundred microseconds each, the last of
+    // them falls more than 1 ms behind), or the backlog a stall left.
+    const bool behind_write = due < write_end;
     const eprosima::fastrtps::Time_t stamp(static_cast<int32_t>(wall_ns / 1000000000),
                                            static_cast<uint32_t>(wall_ns % 1000000000));
     if (item->writer->dds()->write_w_timestamp(&item->sample, item->handle, stamp) !=
@@ -227,7 +260,6 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       ++out->write_errors;
     }
     const auto end = last_seen = Clock::now();
-    write_begin = start;
     write_end = end;
     const double lateness_us = std::chrono::duration<double, std::micro>(start - due).count();
     out->lateness.Add(lateness_us);
@@ -238,7 +270,6 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
         ++out->behind_write;
       }
     }
-    backlog = lateness_us >= kStallLateUs && (stalled || behind_write);
     out->write_time.Add(std::chrono::duration<double, std::micro>(end - start).count());
     ++out->published;
     position->store(item->log_time, std::memory_order_relaxed);
@@ -401,12 +432,13 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
   summary.stalled = result->stalled;
   summary.stall_max_us = result->stall_max_us;
   summary.behind_write = result->behind_write;
+  summary.short_spin = result->short_spin;
   spdlog::info(
       "replay timing: lateness p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; write call p99 {:.0f} us, "
       "max {:.0f} us; {} message(s) late by machine stalls (thread not run for up to {:.0f} us), "
-      "{} behind a blocked write",
+      "{} behind earlier write calls; {} waited with a short spin (running share over 80 %)",
       summary.lateness_p50_us, summary.lateness_p99_us, summary.lateness_max_us, summary.write_p99_us,
-      summary.write_max_us, summary.stalled, summary.stall_max_us, summary.behind_write);
+      summary.write_max_us, summary.stalled, summary.stall_max_us, summary.behind_write, summary.short_spin);
   return summary;
 }
 

@@ -52,8 +52,12 @@ struct ReplaySummary {
   uint64_t stalled = 0;
   double stall_max_us = 0;
   /// Messages 0.9 ms or more late, not by a stall, because they fell due while the previous
-  /// write call was still blocked inside Fast DDS.
+  /// write call was still inside Fast DDS (one blocked call, or a burst of due messages
+  /// written back to back).
   uint64_t behind_write = 0;
+  /// Messages waited for with a 300 us spin instead of the usual 2 ms, because the thread's
+  /// running share was over 80 % (staying clear of the kernel's RT throttling).
+  uint64_t short_spin = 0;
   std::vector<std::string> topics;
   std::vector<std::string> unmatched_topics;  ///< no reader matched before the start
 };
