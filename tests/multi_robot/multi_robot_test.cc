@@ -12,7 +12,9 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <pivot_idl/robot.h>
@@ -94,15 +96,38 @@ TEST(MultiRobot, TwoRobotsOnOneDomainEachCarryOutTheirOwnGoal) {
       r.run = pivot::testing::RunScene(r.scene, kDomain, std::chrono::minutes(20), {"--no-plots", "--robot", r.name});
     });
   }
-  // While both run: `pivot status` groups the processes by robot.
+  // While both run: `pivot status` groups the processes by robot. A fresh `pivot status` has to
+  // discover eight participants of two busy scenes; on the loaded 2-core CI machine its 3 s
+  // wait once missed beta's hrp2_gateway. So it asks again (up to 5 times) until it sees every
+  // process of both robots; the last answer is checked below.
   json status;
   const bool both_flowing = pivot::testing::WaitUntil(
       [&] { return alpha_ear.count() > 200 && beta_ear.count() > 200; }, 300s);
-  if (both_flowing) {
+  auto by_robot_of = [](const json& st) {
+    std::map<std::string, std::set<std::string>> by_robot;
+    if (st.is_array()) {
+      for (const auto& p : st) by_robot[p.value("robot", "?")].insert(p.value("name", "?"));
+    }
+    return by_robot;
+  };
+  const std::vector<std::string> robot_names = {"alpha", "beta"};
+  const std::vector<std::string> process_names = {"hrp2_gateway", "pivot_control", "operator_gateway"};
+  auto sees_all = [&](const json& st) {
+    auto by_robot = by_robot_of(st);
+    for (const auto& robot : robot_names) {
+      for (const auto& process : process_names) {
+        if (!by_robot[robot].count(process)) return false;
+      }
+    }
+    return true;
+  };
+  int status_calls = 0;
+  for (; both_flowing && status_calls < 5 && !sees_all(status); ++status_calls) {
     const auto r = pivot::testing::RunCommand(
         {"pivot", "--domain", std::to_string(kDomain), "status", "--json", "--wait", "3"}, {}, 60s);
     EXPECT_EQ(r.exit_code, 0) << r.output;
-    status = json::parse(r.output.substr(r.output.find('[')), nullptr, false);
+    const auto at = r.output.find('[');
+    status = at == std::string::npos ? json() : json::parse(r.output.substr(at), nullptr, false);
   }
   for (auto& t : runs) t.join();
   ASSERT_TRUE(both_flowing) << "alpha heard " << alpha_ear.count() << " states, beta " << beta_ear.count();
@@ -136,10 +161,10 @@ TEST(MultiRobot, TwoRobotsOnOneDomainEachCarryOutTheirOwnGoal) {
               static_cast<unsigned long>(beta_ear.count()), static_cast<unsigned long>(unnamed.count()));
 
   ASSERT_TRUE(status.is_array()) << status;
-  std::map<std::string, std::set<std::string>> by_robot;
-  for (const auto& p : status) by_robot[p.value("robot", "?")].insert(p.value("name", "?"));
-  for (const char* robot : {"alpha", "beta"}) {
-    for (const char* process : {"hrp2_gateway", "pivot_control", "operator_gateway"}) {
+  std::printf("pivot status: %d call(s) of 3 s until every process of both robots showed\n", status_calls);
+  auto by_robot = by_robot_of(status);
+  for (const auto& robot : robot_names) {
+    for (const auto& process : process_names) {
       EXPECT_TRUE(by_robot[robot].count(process)) << robot << " lacks " << process << " in " << status;
     }
   }
