@@ -103,26 +103,22 @@ TEST(MultiRobot, TwoRobotsOnOneDomainEachCarryOutTheirOwnGoal) {
   json status;
   const bool both_flowing = pivot::testing::WaitUntil(
       [&] { return alpha_ear.count() > 200 && beta_ear.count() > 200; }, 300s);
-  auto by_robot_of = [](const json& st) {
+  // "robot/process" of each expected process a status answer lacks.
+  auto missing = [](const json& st) {
     std::map<std::string, std::set<std::string>> by_robot;
     if (st.is_array()) {
       for (const auto& p : st) by_robot[p.value("robot", "?")].insert(p.value("name", "?"));
     }
-    return by_robot;
-  };
-  const std::vector<std::string> robot_names = {"alpha", "beta"};
-  const std::vector<std::string> process_names = {"hrp2_gateway", "pivot_control", "operator_gateway"};
-  auto sees_all = [&](const json& st) {
-    auto by_robot = by_robot_of(st);
-    for (const auto& robot : robot_names) {
-      for (const auto& process : process_names) {
-        if (!by_robot[robot].count(process)) return false;
+    std::vector<std::string> lacking;
+    for (const char* robot : {"alpha", "beta"}) {
+      for (const char* process : {"hrp2_gateway", "pivot_control", "operator_gateway"}) {
+        if (!by_robot[robot].count(process)) lacking.push_back(std::string(robot) + "/" + process);
       }
     }
-    return true;
+    return lacking;
   };
   int status_calls = 0;
-  for (; both_flowing && status_calls < 5 && !sees_all(status); ++status_calls) {
+  for (; both_flowing && status_calls < 5 && !missing(status).empty(); ++status_calls) {
     const auto r = pivot::testing::RunCommand(
         {"pivot", "--domain", std::to_string(kDomain), "status", "--json", "--wait", "3"}, {}, 60s);
     EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -162,12 +158,7 @@ TEST(MultiRobot, TwoRobotsOnOneDomainEachCarryOutTheirOwnGoal) {
 
   ASSERT_TRUE(status.is_array()) << status;
   std::printf("pivot status: %d call(s) of 3 s until every process of both robots showed\n", status_calls);
-  auto by_robot = by_robot_of(status);
-  for (const auto& robot : robot_names) {
-    for (const auto& process : process_names) {
-      EXPECT_TRUE(by_robot[robot].count(process)) << robot << " lacks " << process << " in " << status;
-    }
-  }
+  for (const auto& lacking : missing(status)) ADD_FAILURE() << "pivot status lacks " << lacking << " in " << status;
 }
 
 }  // namespace

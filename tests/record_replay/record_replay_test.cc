@@ -81,6 +81,24 @@ uint64_t ReplayCount(const std::string& output, const std::string& label) {
   return std::stoull(output.substr(from, at - from));
 }
 
+// Per-message offsets [us] from the schedule, less their median (the replay's start): the
+// timing error's p50, p99, max and how many are 1 ms or more.
+struct TimingError {
+  double p50 = 0, p99 = 0, max = 0;
+  size_t over_1ms = 0;
+};
+TimingError CentredTimingError(const std::vector<double>& offset_us) {
+  const double median = pivot::mesh::Percentile(offset_us, 50);
+  std::vector<double> e;
+  for (double o : offset_us) e.push_back(std::abs(o - median));
+  TimingError t;
+  t.p50 = pivot::mesh::Percentile(e, 50);
+  t.p99 = pivot::mesh::Percentile(e, 99);
+  t.max = pivot::mesh::Percentile(e, 100);
+  t.over_1ms = static_cast<size_t>(std::count_if(e.begin(), e.end(), [](double x) { return x >= 1000.0; }));
+  return t;
+}
+
 // Stops `recorder` (which re-recorded a replay of `first` into `second`) and checks the
 // must-show of a replay: every message of `topics` (all of `first`'s when empty) again, same
 // count, same bytes, and (if `check_timing`) each published within 1 ms of its schedule but for
@@ -91,8 +109,8 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
                          bool check_timing) {
   // Messages due while the machine did not run the replayer's real-time thread (runnable,
   // SCHED_FIFO, yet kept off the CPU by the kernel or the hypervisor: on the 2-core CI VM a
-  // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load, and
-  // gaps of 10-46 ms were seen while replaying a 200 Hz mesh run on an idle machine).
+  // spinning SCHED_FIFO probe sees such gaps of 1-7 ms a few times a minute under load; the
+  // 10-46 ms ones of a 200 Hz mesh replay were RT throttling, which the replayer now avoids).
   // The replayer detects them from its own clock reads; nothing else may be late.
   // And those due while the previous write call was still inside Fast DDS (one blocked call,
   // or a burst of messages due within microseconds written back to back).
@@ -139,32 +157,20 @@ void ExpectSameRecording(const std::string& first, const std::string& second, Su
                           1000.0);
       arrival_us.push_back((static_cast<double>(rb.log_time[j]) - static_cast<double>(ra.log_time[i])) / 1000.0);
     }
+    const TimingError sent = CentredTimingError(offset_us);
     // Reported only: when the second recorder received each message (its log time) against the
     // schedule, which adds what DDS and the recorder's threads took.
-    const double arrival_median = pivot::mesh::Percentile(arrival_us, 50);
-    std::vector<double> arrival_error_us;
-    for (double o : arrival_us) arrival_error_us.push_back(std::abs(o - arrival_median));
-    const double median = pivot::mesh::Percentile(offset_us, 50);
-    std::vector<double> timing_error_us;
-    for (double o : offset_us) timing_error_us.push_back(std::abs(o - median));
-    const double p50 = pivot::mesh::Percentile(timing_error_us, 50);
-    const double p99 = pivot::mesh::Percentile(timing_error_us, 99);
-    const double max = pivot::mesh::Percentile(timing_error_us, 100);
-    const size_t late = static_cast<size_t>(
-        std::count_if(timing_error_us.begin(), timing_error_us.end(), [](double e) { return e >= 1000.0; }));
-    const size_t late_arrivals = static_cast<size_t>(
-        std::count_if(arrival_error_us.begin(), arrival_error_us.end(), [](double e) { return e >= 1000.0; }));
+    const TimingError received = CentredTimingError(arrival_us);
     std::printf("%s: %zu messages, same bytes; timing error p50 %.0f us, p99 %.0f us, max %.0f us, %zu over 1 ms; "
                 "at the recorder p99 %.0f us, max %.0f us, %zu over 1 ms\n",
-                topic.c_str(), ra.payload.size(), p50, p99, max, late,
-                pivot::mesh::Percentile(arrival_error_us, 99), pivot::mesh::Percentile(arrival_error_us, 100),
-                late_arrivals);
+                topic.c_str(), ra.payload.size(), sent.p50, sent.p99, sent.max, sent.over_1ms, received.p99, received.max,
+                received.over_1ms);
     // Every message within 1 ms of its schedule ("timing within 1 ms at rate 1") ...
     if (check_timing && excused == 0) {
-      EXPECT_LT(max, 1000.0) << topic << ": p50 " << p50 << " us, p99 " << p99 << " us";
+      EXPECT_LT(sent.max, 1000.0) << topic << ": p50 " << sent.p50 << " us, p99 " << sent.p99 << " us";
     }
-    late_messages += late;
-    replayed_messages += timing_error_us.size();
+    late_messages += sent.over_1ms;
+    replayed_messages += offset_us.size();
   }
   std::printf("%zu of %zu messages more than 1 ms off schedule; the replayer excuses %lu\n", late_messages,
               replayed_messages, static_cast<unsigned long>(excused));

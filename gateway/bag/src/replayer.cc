@@ -194,15 +194,13 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       ++out->passes;
     }
     const auto due = t0 + std::chrono::nanoseconds(item->offset_ns);
-    {
-      const auto now = Clock::now();
-      if (now - window_start >= kDutyWindow) {
-        last_duty = duty_now(now);
-        window_start = now;
-        asleep = Clock::duration::zero();
-      }
+    const auto picked = Clock::now();  // this message taken up
+    if (picked - window_start >= kDutyWindow) {
+      last_duty = duty_now(picked);
+      window_start = picked;
+      asleep = Clock::duration::zero();
     }
-    const bool throttle = std::max(last_duty, duty_now(Clock::now())) > kMaxDuty;
+    const bool throttle = std::max(last_duty, duty_now(picked)) > kMaxDuty;
     const auto window = throttle ? std::chrono::microseconds(kShortSpin) : spin;
     if (throttle) ++out->short_spin;
     const auto wake = due - window;
@@ -213,10 +211,10 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
       stall_end = to;
       out->stall_max_us = std::max(out->stall_max_us, std::chrono::duration<double, std::micro>(to - from).count());
     };
-    if (const auto before = Clock::now(); before < wake) {
+    if (picked < wake) {
       SleepUntil(wake, stop, ring.abort);
       const auto woke = Clock::now();
-      asleep += woke - before;
+      asleep += woke - picked;
       const auto overshoot = std::chrono::duration_cast<std::chrono::microseconds>(woke - wake);
       if (!throttle && overshoot > spin / 2 && spin < kMaxSpin) spin = std::min(kMaxSpin, 2 * overshoot);
       note_stall(wake, woke);
