@@ -2,11 +2,13 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <optional>
 
 #include "commands.h"
 #include "pivot/bag/recorder.h"
 #include "pivot/bag/replayer.h"
 #include "pivot/mesh/domain.h"
+#include "pivot/mesh/thread_priority.h"
 #include "pivot/mesh/topic_watcher.h"
 
 namespace pivot::cli {
@@ -15,7 +17,8 @@ namespace {
 // The recorder runs as a service so `pivot status` shows its counters while it records.
 class RecordService : public pivot::mesh::Service {
  public:
-  explicit RecordService(pivot::bag::RecorderOptions options) : options_(std::move(options)) {}
+  RecordService(pivot::bag::RecorderOptions options, bool realtime)
+      : options_(std::move(options)), realtime_(realtime) {}
 
   // Recording happens on a Node of its own: the service's Node already uses the heartbeat
   // type typed, and a participant knows a type under one name once.
@@ -24,7 +27,18 @@ class RecordService : public pivot::mesh::Service {
     auto node_options = context.node.options();
     node_options.name += "-raw";
     node_options.on_discovery = [this](const pivot::mesh::DiscoveredEndpoint& e) { watcher_.OnDiscovery(e); };
-    record_node_ = std::make_unique<pivot::mesh::Node>(node_options);
+    {
+      // The log time is stamped in the DDS receive thread. At normal priority, on a busy
+      // 2-core machine, that thread waited up to 4 ms for a CPU now and then (p99 0.4 ms
+      // behind the publish time in a replayed mesh run; SCHED_FIFO: p99 0.07 ms). Only the
+      // record node's threads get the priority: the file writer thread starts later, at
+      // normal priority, and may be slow without delaying a stamp.
+      std::optional<pivot::mesh::ScopedRealtimePriority> priority;
+      if (realtime_) priority.emplace(pivot::mesh::kRecordReceivePriority);
+      if (priority && !priority->active())
+        spdlog::warn("DDS receive threads at normal priority ({}): log times may lag arrivals", priority->error());
+      record_node_ = std::make_unique<pivot::mesh::Node>(node_options);
+    }
     recorder_ = std::make_unique<pivot::bag::Recorder>(*record_node_, watcher_, options_);
   }
 
@@ -69,6 +83,7 @@ class RecordService : public pivot::mesh::Service {
 
  private:
   pivot::bag::RecorderOptions options_;
+  bool realtime_ = true;
   pivot::mesh::TopicWatcher watcher_;
   std::unique_ptr<pivot::mesh::Node> record_node_;
   std::unique_ptr<pivot::bag::Recorder> recorder_;
@@ -89,10 +104,13 @@ void AddRecordCommand(CLI::App& app, CliContext& context) {
   cmd->add_option("--max-duration", options->max_duration_s, "stop after this many seconds");
   cmd->add_option("--chunk-size", options->chunk_size,
                   "MCAP chunk size in bytes (default 1 MiB); a killed recorder loses at most one chunk");
-  cmd->callback([&context, options, split_mb] {
-    context.run = [&context, options, split_mb]() -> int {
+  auto normal_priority = std::make_shared<bool>(false);
+  cmd->add_flag("--normal-priority", *normal_priority,
+                "keep the DDS receive threads (which stamp log times) off SCHED_FIFO");
+  cmd->callback([&context, options, split_mb, normal_priority] {
+    context.run = [&context, options, split_mb, normal_priority]() -> int {
       options->split_bytes = static_cast<uint64_t>(*split_mb * 1e6);
-      RecordService service(*options);
+      RecordService service(*options, !*normal_priority);
       return pivot::mesh::RunService(service, context.common, "recorder");
     };
   });

@@ -1,7 +1,8 @@
 # pivot_mesh: the runtime every process links (participant from XML profiles, typed and raw
 # topics, lifecycle, heartbeat, signals, logging).
 add_library(pivot_mesh SHARED
-  src/domain.cc src/profiles.cc src/node.cc src/loop_stats.cc src/service.cc src/health_monitor.cc src/topic_watcher.cc)
+  src/domain.cc src/profiles.cc src/node.cc src/loop_stats.cc src/service.cc src/health_monitor.cc src/topic_watcher.cc
+  src/thread_priority.cc)
 target_include_directories(pivot_mesh PUBLIC include)
 target_link_libraries(pivot_mesh
   PUBLIC pivot_idl fastrtps fastcdr CLI11::CLI11 spdlog::spdlog Threads::Threads

@@ -18,6 +18,9 @@ using eprosima::fastrtps::types::ReturnCode_t;
 // Topic slots are reserved up front so DDS callbacks can index them while new topics are
 // being added by Poll() without the vector ever reallocating under them.
 constexpr size_t kMaxTopics = 1024;
+// How often the writer thread looks for queued samples when it found none: the log time is
+// stamped on arrival, so this only delays the file write (a mesh sends ~1 sample per ms).
+constexpr auto kWriterPoll = std::chrono::milliseconds(2);
 
 std::string PartName(const std::string& output, size_t part) {
   if (part == 0) return output;
@@ -237,7 +240,7 @@ void Recorder::Enqueue(uint16_t topic_index, int64_t source_timestamp_ns,
                        const std::vector<uint8_t>& bytes) {
   const auto log_time = static_cast<uint64_t>(pivot::mesh::WallClockNs());
   {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
+    std::lock_guard<pivot::mesh::PriorityInheritanceMutex> lock(queue_mutex_);
     if (stopping_) return;  // after the end of the recording window
     ++counters_.received;
     if (queue_.size() >= options_.queue_capacity) {
@@ -246,7 +249,6 @@ void Recorder::Enqueue(uint16_t topic_index, int64_t source_timestamp_ns,
     }
     queue_.push_back(Pending{topic_index, log_time, static_cast<uint64_t>(source_timestamp_ns), bytes});
   }
-  queue_cv_.notify_one();
 }
 
 void Recorder::OpenFile() {
@@ -296,13 +298,16 @@ void Recorder::WriteOne(Pending& p) {
 void Recorder::WriterLoop() {
   std::deque<Pending> batch;
   for (;;) {
+    bool stop = false;
     {
-      std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_cv_.wait(lock, [this] { return !queue_.empty() || stopping_; });
-      if (queue_.empty() && stopping_) break;
+      std::lock_guard<pivot::mesh::PriorityInheritanceMutex> lock(queue_mutex_);
+      stop = stopping_;
       batch.swap(queue_);
     }
     for (auto& p : batch) WriteOne(p);
+    // stopping_ is set after the last sample is queued: a batch taken with it set is the last.
+    if (stop) break;
+    if (batch.empty()) std::this_thread::sleep_for(kWriterPoll);
     batch.clear();
   }
   writer_->Close();
@@ -312,14 +317,13 @@ void Recorder::Stop() {
   if (stopped_) return;
   stopped_ = true;
   {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
+    std::lock_guard<pivot::mesh::PriorityInheritanceMutex> lock(queue_mutex_);
     stopping_ = true;
   }
   for (auto& [reader, listener] : listeners_) {
     reader->dds()->set_listener(nullptr);
     listener->Detach();
   }
-  queue_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 

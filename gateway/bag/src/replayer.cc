@@ -1,7 +1,5 @@
 #include "pivot/bag/replayer.h"
 
-#include <pthread.h>
-#include <sched.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
 
@@ -10,12 +8,14 @@
 #include <atomic>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "pivot/bag/raw_types.h"
 #include "pivot/mcap/reader.h"
 #include "pivot/mesh/latched_topics.h"
 #include "pivot/mesh/profiles.h"
+#include "pivot/mesh/thread_priority.h"
 
 namespace pivot::bag {
 namespace {
@@ -147,16 +147,10 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
   constexpr double kMaxDuty = 0.8;
   constexpr auto kDutyWindow = std::chrono::milliseconds(100);
   constexpr auto kShortSpin = std::chrono::microseconds(300);
-  bool fifo = false;
-  if (realtime) {
-    sched_param param{};
-    param.sched_priority = 20;
-    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0) {
-      fifo = true;
-    } else {
-      spdlog::warn("no real-time priority for replay (needs CAP_SYS_NICE); timing may jitter");
-    }
-  }
+  std::optional<pivot::mesh::ScopedRealtimePriority> priority;
+  if (realtime) priority.emplace(pivot::mesh::kReplayPublishPriority);
+  const bool fifo = priority && priority->active();
+  if (realtime && !fifo) spdlog::warn("no real-time priority for replay ({}); timing may jitter", priority->error());
   // The schedule starts only once the loader is ahead (ring full, or the whole selection
   // loaded): a loader preempted while the first messages fall due made them late.
   while (!ring.primed.load(std::memory_order_acquire) && !ring.loaded.load(std::memory_order_acquire) &&

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include "pivot/mesh/loop_stats.h"
 #include "pivot/mesh/node.h"
 #include "pivot/mesh/profiles.h"
+#include "pivot/mesh/thread_priority.h"
 
 namespace pivot::mesh {
 namespace {
@@ -144,6 +146,56 @@ TEST(LoopStats, CountsCyclesAndOverruns) {
 }
 
 Node::Options TestNodeOptions(const std::string& name) { return Node::Options::For(name, kDomain); }
+
+int PolicyOf(pthread_t thread) {
+  int policy = -1;
+  sched_param param{};
+  pthread_getschedparam(thread, &policy, &param);
+  return policy;
+}
+
+TEST(ScopedRealtimePriority, ThreadsStartedInsideInheritItAndTheCallerGetsItsOwnBack) {
+  const int before = PolicyOf(pthread_self());
+  {
+    pivot::mesh::ScopedRealtimePriority priority(pivot::mesh::kRecordReceivePriority);
+    if (!priority.active()) GTEST_SKIP() << "no CAP_SYS_NICE here: " << priority.error();
+    EXPECT_EQ(PolicyOf(pthread_self()), SCHED_FIFO);
+    int child_policy = -1;
+    std::thread child([&] { child_policy = PolicyOf(pthread_self()); });
+    child.join();
+    EXPECT_EQ(child_policy, SCHED_FIFO) << "a thread started in the scope did not inherit SCHED_FIFO";
+  }
+  EXPECT_EQ(PolicyOf(pthread_self()), before);
+  int later_policy = -1;
+  std::thread later([&] { later_policy = PolicyOf(pthread_self()); });
+  later.join();
+  EXPECT_EQ(later_policy, before);
+}
+
+TEST(ScopedRealtimePriority, OutOfRangePriorityChangesNothingAndSaysWhy) {
+  const int before = PolicyOf(pthread_self());
+  pivot::mesh::ScopedRealtimePriority priority(500);
+  EXPECT_FALSE(priority.active());
+  EXPECT_NE(priority.error().find("out of range"), std::string::npos) << priority.error();
+  EXPECT_EQ(PolicyOf(pthread_self()), before);
+}
+
+TEST(PriorityInheritanceMutex, ExcludesOtherThreadsLikeAMutex) {
+  pivot::mesh::PriorityInheritanceMutex mutex;
+  bool other_got_it = true;
+  {
+    std::lock_guard<pivot::mesh::PriorityInheritanceMutex> lock(mutex);
+    std::thread other([&] { other_got_it = mutex.try_lock(); });
+    other.join();
+  }
+  EXPECT_FALSE(other_got_it) << "try_lock succeeded while another thread held the mutex";
+  std::thread again([&] {
+    other_got_it = mutex.try_lock();
+    if (other_got_it) mutex.unlock();
+  });
+  again.join();
+  EXPECT_TRUE(other_got_it) << "the mutex stayed locked after its lock_guard ended";
+}
 
 TEST(Node, TypedAndRawReadersSeeTheSameSamples) {
   Node a(TestNodeOptions("writer"));

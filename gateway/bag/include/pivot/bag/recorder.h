@@ -16,7 +16,6 @@
 // recorded one; the rest of the DDS-reported count is `late_join`.
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -29,6 +28,7 @@
 
 #include "pivot/mcap/writer.h"
 #include "pivot/mesh/node.h"
+#include "pivot/mesh/thread_priority.h"
 #include "pivot/mesh/topic_watcher.h"
 
 namespace pivot::bag {
@@ -122,8 +122,10 @@ class Recorder {
   // when the recorder goes away, and then finds the listener detached instead of freed.
   std::vector<std::pair<pivot::mesh::RawReader*, TopicListener*>> listeners_;
 
-  std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
+  // Shared by the DDS receive threads (real-time under `pivot record`) and the writer thread,
+  // hence priority inheritance. No condition variable: its own internal mutex would be a
+  // second lock without it, so the writer thread polls (kWriterPoll) instead of being woken.
+  pivot::mesh::PriorityInheritanceMutex queue_mutex_;
   std::deque<Pending> queue_;
   bool stopping_ = false;
 
