@@ -29,8 +29,8 @@ class RecordService : public pivot::mesh::Service {
     node_options.on_discovery = [this](const pivot::mesh::DiscoveredEndpoint& e) { watcher_.OnDiscovery(e); };
     {
       // The log time is stamped in the DDS receive thread. At normal priority, on a busy
-      // 2-core machine, that thread waited up to 4 ms for a CPU now and then (p99 0.4 ms
-      // behind the publish time in a replayed mesh run; SCHED_FIFO: p99 0.07 ms). Only the
+      // 2-core machine, that thread often waited milliseconds for a CPU (replayed mesh runs:
+      // p99 0.35-1.0 ms behind the schedule; SCHED_FIFO: p99 0.06-0.3 ms). Only the
       // record node's threads get the priority: the file writer thread starts later, at
       // normal priority, and may be slow without delaying a stamp.
       std::optional<pivot::mesh::ScopedRealtimePriority> priority;

@@ -45,8 +45,8 @@ class ScopedRealtimePriority {
 /// A mutex with priority inheritance (PTHREAD_PRIO_INHERIT), for a lock that a real-time
 /// thread shares with normal ones: while a real-time thread waits for it, the holder runs at
 /// the waiter's priority, so a holder preempted by other normal work cannot hold the
-/// real-time thread for a scheduler time slice (std::mutex can: seen as a 30 ms gap in the
-/// recorder's receive thread). Lockable, for std::lock_guard / std::unique_lock.
+/// real-time thread for scheduler time slices, as a std::mutex can. Lockable, for
+/// std::lock_guard / std::unique_lock.
 class PriorityInheritanceMutex {
  public:
   PriorityInheritanceMutex();
