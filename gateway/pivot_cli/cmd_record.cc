@@ -30,7 +30,7 @@ class RecordService : public pivot::mesh::Service {
     {
       // The log time is stamped in the DDS receive thread. At normal priority, on a busy
       // 2-core machine, that thread often waited milliseconds for a CPU (replayed mesh runs:
-      // p99 0.35-1.0 ms behind the schedule; SCHED_FIFO: p99 0.06-0.3 ms). Only the
+      // p99 0.35-1.0 ms behind the schedule; SCHED_FIFO: p99 0.06-0.26 ms in most runs). Only the
       // record node's threads get the priority: the file writer thread starts later, at
       // normal priority, and may be slow without delaying a stamp.
       std::optional<pivot::mesh::ScopedRealtimePriority> priority;
