@@ -16,3 +16,8 @@ pivot_test(mesh_unit_test SOURCES test/mesh_unit_test.cc LIBS pivot_mesh LABELS 
 add_executable(bench_mesh_roundtrip bench/bench_mesh_roundtrip.cc)
 target_link_libraries(bench_mesh_roundtrip PRIVATE pivot_mesh)
 pivot_strict(bench_mesh_roundtrip)
+
+# Benchmark (not a test): how long the machine keeps a spinning SCHED_FIFO thread off each CPU.
+add_executable(bench_thread_stalls bench/bench_thread_stalls.cc)
+target_link_libraries(bench_thread_stalls PRIVATE pivot_mesh)
+pivot_strict(bench_thread_stalls)
