@@ -17,6 +17,7 @@
 #include <pivot_idl/safetyPubSubTypes.h>
 
 #include "pivot/mesh/profiles.h"
+#include "pivot/mesh/thread_priority.h"
 #include "pivot/operator_gateway/idl_adapters.h"
 
 namespace pivot::faults_test {
@@ -334,9 +335,10 @@ void Mesh::StartScene(int domain, bool estimator, const std::string& mode) {
   const std::string d = std::to_string(domain);
   std::vector<std::string> prefix;
   const char* rt = std::getenv("PIVOT_FAULTS_RT_PRIORITY");
+  const std::string fifo = std::to_string(pivot::mesh::kControlLoopPriority);
   realtime_priority_ = mode == "realtime" && !(rt && std::string(rt) == "0") &&
-                       std::system("chrt --fifo 10 true >/dev/null 2>&1") == 0;
-  if (realtime_priority_) prefix = {"chrt", "--fifo", "10"};
+                       std::system(("chrt --fifo " + fifo + " true >/dev/null 2>&1").c_str()) == 0;
+  if (realtime_priority_) prefix = {"chrt", "--fifo", fifo};
   auto with = [&](std::vector<std::string> argv) {
     if (!prefix.empty()) argv[0] = pivot::testing::BinDir() + "/" + argv[0];
     argv.insert(argv.begin(), prefix.begin(), prefix.end());

@@ -14,12 +14,16 @@
 
 namespace pivot::mesh {
 
-/// The project's SCHED_FIFO priorities, kept together so their order is visible. A replay
-/// re-recorded on the same machine: the replayer's publishing thread keeps its schedule above
-/// the recorder's DDS receive threads, which in turn run before any normal thread so a
-/// message is stamped when it arrives, not when a busy CPU gets round to it.
+/// The project's SCHED_FIFO priorities, kept together so their order is visible:
+/// - the replayer's publishing thread, which stands in for a robot's I/O and keeps a schedule;
+/// - the robot gateway and the 200 Hz control loop when run real-time (the faults suite starts
+///   them under `chrt --fifo` with this priority);
+/// - a recorder's DDS receive threads: above every normal thread, so a message is stamped when
+///   it arrives, not when a busy CPU gets round to it, but below the control loop, which a
+///   recorder on the robot's host must never delay.
 inline constexpr int kReplayPublishPriority = 20;
-inline constexpr int kRecordReceivePriority = 15;
+inline constexpr int kControlLoopPriority = 10;
+inline constexpr int kRecordReceivePriority = 5;
 
 class ScopedRealtimePriority {
  public:
