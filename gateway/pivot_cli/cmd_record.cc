@@ -2,7 +2,6 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
-#include <optional>
 
 #include "commands.h"
 #include "pivot/bag/recorder.h"
@@ -33,10 +32,9 @@ class RecordService : public pivot::mesh::Service {
       // p99 0.35-1.0 ms behind the schedule; SCHED_FIFO: p99 0.06-0.26 ms in most runs). Only the
       // record node's threads get the priority: the file writer thread starts later, at
       // normal priority, and may be slow without delaying a stamp.
-      std::optional<pivot::mesh::ScopedRealtimePriority> priority;
-      if (realtime_) priority.emplace(pivot::mesh::kRecordReceivePriority);
-      if (priority && !priority->active())
-        spdlog::warn("DDS receive threads at normal priority ({}): log times may lag arrivals", priority->error());
+      const pivot::mesh::ScopedRealtimePriority priority(pivot::mesh::kRecordReceivePriority, realtime_);
+      if (!priority.error().empty())
+        spdlog::warn("DDS receive threads at normal priority ({}): log times may lag arrivals", priority.error());
       record_node_ = std::make_unique<pivot::mesh::Node>(node_options);
     }
     recorder_ = std::make_unique<pivot::bag::Recorder>(*record_node_, watcher_, options_);

@@ -28,6 +28,7 @@
 
 #include "faults_support.h"
 #include "pivot/mesh/profiles.h"
+#include "pivot/mesh/thread_priority.h"
 #include "pivot/operator_gateway/idl_adapters.h"
 
 namespace {
@@ -142,7 +143,9 @@ TEST(Faults, RobotGatewayKilledRealtimeControllerHoldsWithinThreePeriods) {
   std::printf("realtime (%s): %.1f states/s over 2 s idle; at the test's own (normal priority) reader the "
               "longest state gap %.1f ms (gaps > 10/15/20/50 ms: %ld/%ld/%ld/%ld), from the goal to the kill "
               "longest %.1f ms (%ld/%ld/%ld/%ld); controller hold statuses before the goal (idle): %ld\n",
-              mesh.realtime_priority() ? "SCHED_FIFO 10" : "normal priority", rate, idle_gap * 1e3, idle_over[0],
+              mesh.realtime_priority() ? ("SCHED_FIFO " + std::to_string(pivot::mesh::kControlLoopPriority)).c_str()
+                                       : "normal priority",
+              rate, idle_gap * 1e3, idle_over[0],
               idle_over[1], idle_over[2], idle_over[3], goal_gap * 1e3, goal_over[0], goal_over[1], goal_over[2],
               goal_over[3], idle_holds);
   const auto before = w.LatestState();

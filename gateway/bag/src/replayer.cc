@@ -8,7 +8,6 @@
 #include <atomic>
 #include <cmath>
 #include <map>
-#include <optional>
 #include <thread>
 
 #include "pivot/bag/raw_types.h"
@@ -147,10 +146,10 @@ void Publish(Ring& ring, bool realtime, const pivot::mesh::StopToken& stop,
   constexpr double kMaxDuty = 0.8;
   constexpr auto kDutyWindow = std::chrono::milliseconds(100);
   constexpr auto kShortSpin = std::chrono::microseconds(300);
-  std::optional<pivot::mesh::ScopedRealtimePriority> priority;
-  if (realtime) priority.emplace(pivot::mesh::kReplayPublishPriority);
-  const bool fifo = priority && priority->active();
-  if (realtime && !fifo) spdlog::warn("no real-time priority for replay ({}); timing may jitter", priority->error());
+  const pivot::mesh::ScopedRealtimePriority priority(pivot::mesh::kReplayPublishPriority, realtime);
+  const bool fifo = priority.active();
+  if (!priority.error().empty())
+    spdlog::warn("no real-time priority for replay ({}); timing may jitter", priority.error());
   // The schedule starts only once the loader is ahead (ring full, or the whole selection
   // loaded): a loader preempted while the first messages fall due made them late.
   while (!ring.primed.load(std::memory_order_acquire) && !ring.loaded.load(std::memory_order_acquire) &&

@@ -8,7 +8,8 @@
 
 namespace pivot::mesh {
 
-ScopedRealtimePriority::ScopedRealtimePriority(int priority) {
+ScopedRealtimePriority::ScopedRealtimePriority(int priority, bool enabled) {
+  if (!enabled) return;
   if (priority < sched_get_priority_min(SCHED_FIFO) || priority > sched_get_priority_max(SCHED_FIFO)) {
     error_ = "SCHED_FIFO priority " + std::to_string(priority) + " is out of range";
     return;

@@ -180,6 +180,14 @@ TEST(ScopedRealtimePriority, OutOfRangePriorityChangesNothingAndSaysWhy) {
   EXPECT_EQ(PolicyOf(pthread_self()), before);
 }
 
+TEST(ScopedRealtimePriority, NotEnabledChangesNothingAndIsNoError) {
+  const int before = PolicyOf(pthread_self());
+  pivot::mesh::ScopedRealtimePriority priority(pivot::mesh::kRecordReceivePriority, /*enabled=*/false);
+  EXPECT_FALSE(priority.active());
+  EXPECT_TRUE(priority.error().empty()) << priority.error();
+  EXPECT_EQ(PolicyOf(pthread_self()), before);
+}
+
 TEST(PriorityInheritanceMutex, ExcludesOtherThreadsLikeAMutex) {
   pivot::mesh::PriorityInheritanceMutex mutex;
   bool other_got_it = true;

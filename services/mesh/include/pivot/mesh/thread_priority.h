@@ -27,8 +27,9 @@ inline constexpr int kRecordReceivePriority = 5;
 
 class ScopedRealtimePriority {
  public:
-  /// Switches the calling thread to SCHED_FIFO `priority` (1..99).
-  explicit ScopedRealtimePriority(int priority);
+  /// Switches the calling thread to SCHED_FIFO `priority` (1..99). With `enabled` false it
+  /// changes nothing and reports no error (a caller's "real-time off" option).
+  explicit ScopedRealtimePriority(int priority, bool enabled = true);
   /// Restores the calling thread's previous policy and priority (if it was changed).
   ~ScopedRealtimePriority();
   ScopedRealtimePriority(const ScopedRealtimePriority&) = delete;
@@ -36,7 +37,7 @@ class ScopedRealtimePriority {
 
   /// True while the thread runs SCHED_FIFO because of this object.
   bool active() const { return active_; }
-  /// Why the switch was refused (empty when active).
+  /// Why the switch was refused (empty when active or not enabled).
   const std::string& error() const { return error_; }
 
  private:
