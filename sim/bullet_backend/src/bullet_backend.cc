@@ -673,8 +673,9 @@ void BulletBackend::Impl::FinishPeriod(const BulletOptions& o) {
     t.box_mass = o.box.mass;
     t.box_com = ToVec(box_com_in_frame);
   }
-  const Eigen::Isometry3d C = LinkPose(chest_link);
-  const double tilt = std::acos(std::max(-1.0, std::min(1.0, C.linear()(2, 2))));
+  // The waist, not the chest: HRP-2 pitches its chest up to 60 deg (URDF limit), and a low grasp
+  // needs 35-45 deg of it with the waist upright; that is reaching, not falling.
+  const double tilt = std::acos(std::max(-1.0, std::min(1.0, W.linear()(2, 2))));
   t.fell = W.translation().z() < 0.4 || tilt > M_PI / 4.0;
 
   for (auto& f : acc_force) f.setZero();

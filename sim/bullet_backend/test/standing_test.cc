@@ -1,4 +1,6 @@
 // Standing in half-sitting for 60 s of sim time with a position-hold commander (issue 3).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "sim_test_util.h"
@@ -55,6 +57,42 @@ TEST(SimBulletStanding, HalfSittingSixtySeconds) {
   EXPECT_NEAR(s.imu_accel.z, o.gravity, 0.2);
   EXPECT_NEAR(std::abs(s.imu_orientation.w), 1.0, 1e-4);
   EXPECT_NEAR(E(s.imu_gyro).norm(), 0.0, 0.01);
+}
+
+// Fall detection: bending at the chest is not a fall, tipping over is. The chest is pitched to
+// 50 deg (within its 60 deg limit, past the 45 deg the detector once used for the chest), then
+// the ankles are driven to 0.6 rad (within their limit) in 0.5 s, so the robot topples.
+TEST(SimBulletStanding, ChestBentIsNotAFallTippingOverIs) {
+  BulletOptions o;
+  o.box.enabled = false;
+  auto b = testing::Start(o);
+  const int tp = JointIndex("tp"), rap = JointIndex("rap"), lap = JointIndex("lap");
+  ASSERT_GE(tp, 0);
+  JointTargets cmd;
+  cmd.q = HalfSittingPosture();
+  const double bend = 50.0 * M_PI / 180.0;
+  RobotSample s;
+  TruthSample t;
+  const int ramp = static_cast<int>(2.0 / kControlPeriod);
+  for (int k = 0; k < 2 * ramp; ++k) {
+    cmd.q[tp] = bend * std::min(1.0, static_cast<double>(k) / ramp);
+    ASSERT_TRUE(b->Write(cmd));
+    ASSERT_TRUE(b->Advance());
+    ASSERT_TRUE(b->Read(&s));
+    ASSERT_TRUE(b->Truth(&t));
+    ASSERT_FALSE(t.fell) << "bending the chest counted as a fall at t = " << k * kControlPeriod;
+  }
+  EXPECT_NEAR(s.q[tp], bend, 0.05);
+  bool fell = false;
+  const double ankle0 = cmd.q[rap];
+  for (int k = 0; k < ramp && !fell; ++k) {
+    cmd.q[rap] = cmd.q[lap] = ankle0 + (0.6 - ankle0) * std::min(1.0, static_cast<double>(k) / 100.0);
+    ASSERT_TRUE(b->Write(cmd));
+    ASSERT_TRUE(b->Advance());
+    ASSERT_TRUE(b->Truth(&t));
+    fell = t.fell;
+  }
+  EXPECT_TRUE(fell) << "the robot was driven over its toes and no fall was reported";
 }
 
 }  // namespace

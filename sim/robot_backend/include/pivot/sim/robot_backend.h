@@ -87,7 +87,7 @@ struct TruthSample {
   static constexpr int kMaxContacts = 8;
   int num_box_floor_contacts = 0;
   std::array<Vec3, kMaxContacts> box_floor_contacts{};  // world points
-  bool fell = false;  // waist below 0.4 m or torso (chest) tilted more than 45 degrees
+  bool fell = false;  // waist below 0.4 m or tilted more than 45 degrees (the chest may pitch further)
 };
 
 // Abstract robot backend with an explicit lifecycle:
