@@ -1,8 +1,8 @@
-# Another box and grasp: 0.25 x 0.42 x 1.0 m, 4 kg, grasped at 0.55 m (not the paper's 0.62 m),
+# Another box and grasp: 0.18 x 0.32 x 1.1 m, 2 kg, grasped at 0.60 m (not the paper's 0.62 m),
 # Table 2 then one 50 mm step pair; the bounds of paper-table2.
 name: other-box
-box: {size: [0.25, 0.42, 1.0], mass: 4.0, pose: [0.40, 0.0, 0.0], friction: 0.5}
-grasp: {height: 0.55, force: 25.0}
+box: {size: [0.18, 0.32, 1.1], mass: 2.0, pose: [0.37, 0.0, 0.0], friction: 0.5}
+grasp: {height: 0.60, force: 25.0}
 sequence:
   - {type: incline, axis: [3, -1, 0], angle_deg: 5, duration: 1, vertex: near_right}
   - {type: rotate, axis: [0, 0, 1], angle_deg: -15, duration: 3, vertex: near_right}

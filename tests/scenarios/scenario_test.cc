@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -57,26 +58,19 @@ void ExpectDesignFields(const json& s) {
   }
 }
 
-// The paper's scene end to end. Asserted here: what the pipeline and the controller achieve
-// today (see the issue notes for the bound still missed: p_s excursions when the box lifts onto
-// its vertex or lands).
-TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
-  const SceneRun r = RunScene("paper-table2", 40);
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;  // 2 = could not run/score
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
+// The bounds of the paper's scene (issue "control loop", must-show 1) that a Table 2 scene meets
+// today; the one still missed, balance.max_ps_error_m <= 0.01 (p_s excursions when the box lifts
+// onto its vertex or lands), is printed, not asserted.
+void ExpectTable2Bounds(const SceneRun& r) {
   const json& s = r.summary;
-  ExpectDesignFields(s);
   EXPECT_EQ(At(s, "plan.accepted"), true);
   EXPECT_EQ(At(s, "control.final_phase"), "DONE") << At(s, "control.final_message");
   EXPECT_EQ(At(s, "fell"), false);
   EXPECT_EQ(At(s, "recording.dropped"), 0);
   EXPECT_EQ(At(s, "recording.lost"), 0);
-  // The plan's own geometric prediction (same code as the planner): Table 2 -> 0.0906 m.
-  EXPECT_NEAR(At(s, "box.planned_displacement")[0].get<double>(), 0.0906, 0.0005);
   const json& disp = At(s, "box.displacement");
   const json& err = At(s, "box.error_vs_plan");
   EXPECT_GE(disp[0].get<double>(), 0.06);
-  // The issue's bound on x: 10 mm (the run lands ~4 mm beyond the plan).
   EXPECT_LE(std::abs(err[0].get<double>()), 0.01);
   EXPECT_LE(std::abs(err[1].get<double>()), 0.01);
   EXPECT_LE(std::abs(At(s, "box.final")[2].get<double>()), M_PI / 180.0);
@@ -90,6 +84,48 @@ TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
   EXPECT_EQ(At(s, "stepping.steps"), 1);
   EXPECT_LE(At(s, "stepping.max_hand_error_m").get<double>(), 0.005);
   EXPECT_GE(At(s, "stepping.min_com_margin_m").get<double>(), 0.01);
+  std::printf("%s: box %+.4f m in x (plan %+.4f), max |p_s error| %.4f m (bound 0.01, not asserted)\n",
+              At(s, "scenario").get<std::string>().c_str(), disp[0].get<double>(),
+              At(s, "box.planned_displacement")[0].get<double>(),
+              At(s, "balance.max_ps_error_m").get<double>());
+}
+
+// The paper's scene end to end.
+TEST(ScenarioTest, PaperTable2RunsThroughEveryPhaseAndMovesTheBoxAsPlannedInX) {
+  const SceneRun r = RunScene("paper-table2", 40);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;  // 2 = could not run/score
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  ExpectDesignFields(r.summary);
+  // The plan's own geometric prediction (same code as the planner): Table 2 -> 0.0906 m.
+  EXPECT_NEAR(At(r.summary, "box.planned_displacement")[0].get<double>(), 0.0906, 0.0005);
+  ExpectTable2Bounds(r);
+}
+
+// Must-show 3: another box (0.18 x 0.32 x 1.1 m, 2 kg) grasped at 0.60 m, the same Table 2
+// sequence and step pair, the same bounds.
+TEST(ScenarioTest, AnotherBoxAndGraspHeightMeetTheTable2Bounds) {
+  const SceneRun r = RunScene("other-box", 49);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_NEAR(At(r.summary, "box.initial")[0].get<double>(), 0.37, 1e-6);
+  ExpectTable2Bounds(r);
+}
+
+// Must-show 2: four Table 2 cycles, each followed by the controller's own follow step, carry the
+// box >= 0.3 m forward and end within 2 cm of the plan. The scene's `expect:` says so (exit 0).
+TEST(ScenarioTest, StraightCarryMovesTheBoxAThirdOfAMetreAlongThePlan) {
+  const SceneRun r = RunScene("straight-carry", 57);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const json& s = r.summary;
+  EXPECT_EQ(At(s, "control.final_phase"), "DONE") << At(s, "control.final_message");
+  EXPECT_EQ(At(s, "fell"), false);
+  EXPECT_GE(At(s, "box.displacement")[0].get<double>(), 0.3);
+  EXPECT_LE(At(s, "box.error_vs_plan_xy_m").get<double>(), 0.02);
+  EXPECT_GE(At(s, "stepping.steps").get<int>(), 4);
+  std::printf("straight-carry: box %+.4f m in x, %.4f m from the plan, %d steps\n",
+              At(s, "box.displacement")[0].get<double>(), At(s, "box.error_vs_plan_xy_m").get<double>(),
+              At(s, "stepping.steps").get<int>());
 }
 
 // Bad input: the controller refuses a malformed plan with a reason; the robot keeps standing

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "pivot/control_loop/control_loop.h"
 #include "pivot/operator_gateway/plan_cycle.h"
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-ff", options.controller.balance_feedforward, "");
   app.add_option("--waist-height-weight", options.controller.ik.waist_height_weight, "");
   app.add_option("--max-vrate", options.controller.max_vertical_rate, "m/s");
+  app.add_option("--corr-gain", options.controller.balance_correction_gain, "");
+  app.add_option("--corr-tau", options.controller.balance_correction_time_constant, "s");
+  app.add_option("--load-blend", options.controller.vertical_load_blend, "rad");
   int start_delay = 0;
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start the plan on a fresh ControlLoop (as the process does)");
@@ -123,6 +127,7 @@ int main(int argc, char** argv) {
   const int n = static_cast<int>(std::lround(seconds / pivot::sim::kControlPeriod));
   const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
   double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
+  std::vector<double> ps_by_seg, ps_at_seg;  // max |p_s error| per segment and when
   double motion_end = -1.0, in_band_since = -1.0, recover_r = -1.0, recover_l = -1.0, band_l = -1.0;
   const auto w0 = std::chrono::steady_clock::now();
   for (int k = 0; k < n; ++k) {
@@ -157,7 +162,13 @@ int main(int argc, char** argv) {
       }
     }
     if (o.phase == pivot::control::Phase::kManipulate) {
-      max_ps = std::max(max_ps, (o.p_s - o.p_s_desired).norm());
+      const double e = (o.p_s - o.p_s_desired).norm();
+      max_ps = std::max(max_ps, e);
+      if (o.segment_index >= 0) {
+        const auto i = static_cast<std::size_t>(o.segment_index);
+        if (ps_by_seg.size() <= i) ps_by_seg.resize(i + 1, 0.0), ps_at_seg.resize(i + 1, 0.0);
+        if (e > ps_by_seg[i]) ps_by_seg[i] = e, ps_at_seg[i] = sample.stamp;
+      }
       min_force = std::min(min_force, std::min(o.right_force, o.left_force));
     }
     if (k % every == 0 || o.phase == pivot::control::Phase::kFault) {
@@ -179,7 +190,8 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d pl = bx.inverse() * to_iso(sim.FramePose(f_lpad)).translation();
       const Eigen::Vector3d tru_r = to_iso(sim.FramePose(f_rpad)).translation();
       const Eigen::Vector3d tru_l = to_iso(sim.FramePose(f_lpad)).translation();
-      std::printf("      target R %7.4f %7.4f %7.4f\n", o.right_hand_target.x(), o.right_hand_target.y(), o.right_hand_target.z());
+      std::printf("      target R %7.4f %7.4f %7.4f  ik hand error %6.4f\n", o.right_hand_target.x(),
+                  o.right_hand_target.y(), o.right_hand_target.z(), o.ik_hand_error);
       std::printf("      true pad - target: R %7.4f %7.4f %7.4f  L %7.4f %7.4f %7.4f\n",
                   tru_r.x() - o.right_hand_target.x(), tru_r.y() - o.right_hand_target.y(), tru_r.z() - o.right_hand_target.z(),
                   tru_l.x() - o.left_hand_target.x(), tru_l.y() - o.left_hand_target.y(), tru_l.z() - o.left_hand_target.z());
@@ -243,5 +255,8 @@ int main(int argc, char** argv) {
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.x(),
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
               min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist, recover_r, recover_l);
+  std::printf("max |p_s error| by segment:");
+  for (std::size_t i = 0; i < ps_by_seg.size(); ++i) std::printf(" %zu:%.4f@%.2f", i, ps_by_seg[i], ps_at_seg[i]);
+  std::printf("\n");
   return 0;
 }
