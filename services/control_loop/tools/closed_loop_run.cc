@@ -49,9 +49,6 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-ff", options.controller.balance_feedforward, "");
   app.add_option("--waist-height-weight", options.controller.ik.waist_height_weight, "");
   app.add_option("--max-vrate", options.controller.max_vertical_rate, "m/s");
-  app.add_option("--corr-gain", options.controller.balance_correction_gain, "");
-  app.add_option("--corr-tau", options.controller.balance_correction_time_constant, "s");
-  app.add_option("--load-blend", options.controller.vertical_load_blend, "rad");
   int start_delay = 0;
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start the plan on a fresh ControlLoop (as the process does)");
