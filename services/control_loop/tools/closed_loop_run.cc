@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--print", print, "print period, s");
   app.add_option("--steps-after", steps_after, "step pairs after Table 2");
   app.add_option("--step-distance", step_distance, "m");
+  double step_lateral = 0.0, step_turn = 0.0;
+  app.add_option("--step-lateral", step_lateral, "m, of each step pair after Table 2");
+  app.add_option("--step-turn", step_turn, "rad, of each step pair after Table 2");
   app.add_option("--force-std", bullet.noise.force_std, "N");
   app.add_option("--seed", bullet.noise.seed, "noise seed");
   app.add_option("--box-x", bullet.box.pose[0], "m");
@@ -107,7 +110,7 @@ int main(int argc, char** argv) {
   };
   auto steps = pg::PaperTable2Sequence();
   for (int i = 0; i < steps_after; ++i)
-    steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0));
+    steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0, step_lateral, step_turn));
   if (!goal.empty() && !plan_goal({bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, &steps))
     return 1;
   int cycle = 1;

@@ -34,6 +34,12 @@ struct StepperOptions {
   double swing_duration = 0.8;         // [s] per foot
   double middle_shift_duration = 1.6;  // [s] (twice the distance of the first shift)
   double final_shift_duration = 1.2;   // [s]
+  // A shift longer than the nominal one (a step pair with a sideways part, a turn) is slowed so
+  // its min-jerk acceleration peak, 5.77 d / T^2, stays below this; the nominal durations above
+  // are minimums. 0.3 keeps the paper's 50 mm pair as it is (0.13 m in 1.6 s: 0.29 m/s^2). A
+  // 0.2 m shift in 1.6 s (0.45 m/s^2) left the real robot 0.1 s behind its reference and still
+  // moving at 0.2 m/s when the other foot lifted: it tipped over the stance foot.
+  double max_shift_acceleration = 0.3;  // [m/s^2], > 0
   double liftoff_margin = 0.02;  // CoM inside the support sole by this much before lifting [m]
   double max_liftoff_wait = 1.0; // [s] beyond the shift duration, then failure
   double sole_length = 0.2172;   // [m] (DESIGN §4)
@@ -90,12 +96,15 @@ class MomentumStepper {
 
  private:
   void Enter(StepPhase p);
+  // Starts a CoM shift from com_from_ to com_to_ of at least `nominal` seconds.
+  void BeginShift(StepPhase p, double nominal);
   Eigen::Vector2d SoleCentre(const Eigen::Isometry3d& x) const { return x.translation().head<2>(); }
   Eigen::Isometry3d SwingPose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) const;
 
   StepperOptions options_;
   StepPhase phase_ = StepPhase::kIdle;
   double t_phase_ = 0.0;
+  double shift_duration_ = 0.0;  // of the shift in progress [s]
   Eigen::Isometry3d start_r_, start_l_, end_r_, end_l_;
   double heading_start_ = 0.0, heading_end_ = 0.0;
   Eigen::Vector2d com_from_ = Eigen::Vector2d::Zero(), com_to_ = Eigen::Vector2d::Zero();
