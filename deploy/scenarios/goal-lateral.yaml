@@ -1,0 +1,16 @@
+# Issue 7: "move the box 0.3 m ahead and 0.15 m to the left" as a goal over the operator API. The
+# planner turns the box towards the goal (about 38 deg in the first cycles), walks it and turns it
+# back; the robot follows with turning steps, and every cycle is replanned from the measured pose.
+name: goal-lateral
+box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
+grasp: {height: 0.62, force: 25.0}
+goals:
+  - {target: [0.68, 0.15, 0.0]}
+mode: lockstep
+time_limit: 300
+noise: {force_std: 0.5}
+expect:
+  fell: false
+  goals_succeeded: 1
+  goals[0].error_m: {max: 0.02}
+  goals[0].error_yaw_rad: {max: 0.05}
