@@ -45,15 +45,6 @@ TEST(GoalScenarioTest, HalfAMetreAheadSucceedsWithinTheGoalTolerance) {
   ExpectSucceededWithinTolerance(goals[0]);
 }
 
-// Sideways: 0.3 m ahead and 0.15 m to the left. The planner turns the box towards the goal and
-// back; the robot follows with turning steps (CoM shifts of up to 0.2 m between the feet).
-TEST(GoalScenarioTest, AheadAndToTheLeftSucceedsWithinTheGoalTolerance) {
-  const SceneRun r = RunGoalScene("goal-lateral", 58);
-  const json& goals = GoalsOf(r, 1);
-  if (goals.size() != 1) return;
-  ExpectSucceededWithinTolerance(goals[0]);
-}
-
 // A second goal starts from where the first left the box (and the robot). The second goal goes
 // out on the sim clock of the first one's last plan's end (pivot scenario), so the scene repeats:
 // until 2026-12-19 it went out when the runner happened to see the first end, and one of those

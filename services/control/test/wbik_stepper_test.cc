@@ -231,7 +231,7 @@ TEST(MomentumStepper, WideShiftsAreSlowedToTheAccelerationBound) {
                            o.final_shift_duration, 0.02);
   // The yaw-in-place goal's first pair: 0.057 forward, 0.084 to the left, -15 deg.
   const double t_wide = run(0.057, 0.084, -0.26, &a_wide);
-  EXPECT_GT(t_wide, t_paper + 0.3);
+  EXPECT_GT(t_wide, t_paper + 0.15);
   EXPECT_LE(a_wide, o.max_shift_acceleration * 1.02);
   EXPECT_LE(a_paper, o.max_shift_acceleration * 1.02);
 }

@@ -36,10 +36,12 @@ struct StepperOptions {
   double final_shift_duration = 1.2;   // [s]
   // A shift longer than the nominal one (a step pair with a sideways part, a turn) is slowed so
   // its min-jerk acceleration peak, 5.77 d / T^2, stays below this; the nominal durations above
-  // are minimums. 0.3 keeps the paper's 50 mm pair as it is (0.13 m in 1.6 s: 0.29 m/s^2). A
-  // 0.2 m shift in 1.6 s (0.45 m/s^2) left the real robot 0.1 s behind its reference and still
-  // moving at 0.2 m/s when the other foot lifted: it tipped over the stance foot.
-  double max_shift_acceleration = 0.3;  // [m/s^2], > 0
+  // are minimums. 0.36 keeps every forward-only pair up to 0.10 m (the planner's longest; a
+  // 0.156 m middle shift) at its nominal durations. A 0.2 m shift in 1.6 s (0.45 m/s^2) left
+  // the real robot 0.1 s behind its reference and still moving at 0.2 m/s when the other foot
+  // lifted: it tipped over the stance foot. (0.3 also slowed the 90-100 mm forward pairs, and
+  // goal-two-in-a-row then ended 3.7 cm off its first goal and faulted in the second.)
+  double max_shift_acceleration = 0.36;  // [m/s^2], > 0
   double liftoff_margin = 0.02;  // CoM inside the support sole by this much before lifting [m]
   double max_liftoff_wait = 1.0; // [s] beyond the shift duration, then failure
   double sole_length = 0.2172;   // [m] (DESIGN §4)
