@@ -84,7 +84,8 @@ void ExpectTable2Bounds(const SceneRun& r) {
   EXPECT_EQ(At(s, "stepping.steps"), 1);
   EXPECT_LE(At(s, "stepping.max_hand_error_m").get<double>(), 0.005);
   EXPECT_GE(At(s, "stepping.min_com_margin_m").get<double>(), 0.01);
-  std::printf("%s: box %+.4f m in x (plan %+.4f), max |p_s error| %.4f m (bound 0.01, not asserted)\n",
+  std::printf("%s: box %+.4f m in x (plan %+.4f), max |p_s error| %.4f m (bound 0.01, not "
+              "asserted)\n",
               At(s, "scenario").get<std::string>().c_str(), disp[0].get<double>(),
               At(s, "box.planned_displacement")[0].get<double>(),
               At(s, "balance.max_ps_error_m").get<double>());
@@ -124,8 +125,8 @@ TEST(ScenarioTest, StraightCarryMovesTheBoxAThirdOfAMetreAlongThePlan) {
   EXPECT_LE(At(s, "box.error_vs_plan_xy_m").get<double>(), 0.02);
   EXPECT_GE(At(s, "stepping.steps").get<int>(), 4);
   std::printf("straight-carry: box %+.4f m in x, %.4f m from the plan, %d steps\n",
-              At(s, "box.displacement")[0].get<double>(), At(s, "box.error_vs_plan_xy_m").get<double>(),
-              At(s, "stepping.steps").get<int>());
+              At(s, "box.displacement")[0].get<double>(),
+              At(s, "box.error_vs_plan_xy_m").get<double>(), At(s, "stepping.steps").get<int>());
 }
 
 // Bad input: the controller refuses a malformed plan with a reason; the robot keeps standing

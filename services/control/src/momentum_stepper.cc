@@ -122,7 +122,8 @@ void MomentumStepper::Enter(StepPhase p) {
 void MomentumStepper::BeginShift(StepPhase p, double nominal) {
   // Peak acceleration of a min-jerk move over d in T: (10 / sqrt(3)) d / T^2.
   const double d = (com_to_ - com_from_).norm();
-  shift_duration_ = std::max(nominal, std::sqrt(10.0 / std::sqrt(3.0) * d / options_.max_shift_acceleration));
+  shift_duration_ =
+      std::max(nominal, std::sqrt(10.0 / std::sqrt(3.0) * d / options_.max_shift_acceleration));
   Enter(p);
 }
 

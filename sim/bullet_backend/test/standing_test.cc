@@ -86,7 +86,8 @@ TEST(SimBulletStanding, ChestBentIsNotAFallTippingOverIs) {
   bool fell = false;
   const double ankle0 = cmd.q[rap];
   for (int k = 0; k < ramp && !fell; ++k) {
-    cmd.q[rap] = cmd.q[lap] = ankle0 + (0.6 - ankle0) * std::min(1.0, static_cast<double>(k) / 100.0);
+    const double w = std::min(1.0, static_cast<double>(k) / 100.0);
+    cmd.q[rap] = cmd.q[lap] = ankle0 + (0.6 - ankle0) * w;
     ASSERT_TRUE(b->Write(cmd));
     ASSERT_TRUE(b->Advance());
     ASSERT_TRUE(b->Truth(&t));
