@@ -42,6 +42,7 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
                   {"status_silence_wall_s", status_silence_wall_s},
                   {"robot_silence_wall_s", robot_silence_wall_s},
                   {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s},
+                  {"first_answer_timeout_wall_s", first_answer_timeout_wall_s},
                   {"reset_timeout_wall_s", reset_timeout_wall_s},
                   {"min_base_height_m", min_base_height_m},
                   {"max_base_tilt_rad", max_base_tilt_rad},
@@ -419,8 +420,12 @@ void Executive::OnWallTick(double wall_s, Actions* out) {
   if (CheckRobotSilence(wall_s, out)) return;
   switch (state_) {
     case State::kAwaitResult:
-      if (wall_s - state_wall_ > options_.plan_answer_timeout_wall_s) {
-        Abort(Fmt("the controller did not answer the plan within %g s", options_.plan_answer_timeout_wall_s),
+      if (const double limit = have_status_ ? options_.plan_answer_timeout_wall_s
+                                            : options_.first_answer_timeout_wall_s;
+          wall_s - state_wall_ > limit) {
+        Abort(have_status_ ? Fmt("the controller did not answer the plan within %g s", limit)
+                           : Fmt("no controller status in %g s: the plan went unanswered (is "
+                                 "pivot_control running on this domain?)", limit),
               true, out);
         return;
       }

@@ -340,6 +340,44 @@ TEST(Executive, ExecutingAtLeastTwiceASecondOfWallTime) {
   EXPECT_GE(executing, 2);
 }
 
+// A goal that arrives before the controller has been heard from (a mesh just started, its
+// discovery or DDS Security handshakes not done) while the robot's state already flows: the
+// latched plan waits for the controller for first_answer_timeout_wall_s, not the 3 s of a
+// controller that is known to be there.
+TEST(Executive, FirstPlanWaitsForAControllerNotHeardFromYet) {
+  // Robot state every 50 ms of wall time (and 5 ms of sim time) for `seconds`; no status.
+  auto robot_only = [](FakeMesh& m, double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds / 0.05); ++i) {
+      og::Actions a;
+      m.wall_ += 0.05;
+      m.exec().OnRobotStamp(0.005 * i, m.wall_, &a);
+      m.exec().OnWallTick(m.wall_, &a);
+      m.Take(a);
+    }
+  };
+  {
+    FakeMesh m;
+    m.Goal("early", 0.48, 0.0, 0.0);
+    ASSERT_FALSE(m.plans().empty());
+    robot_only(m, 5.0);  // past plan_answer_timeout_wall_s (3 s)
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    m.AcceptLatestPlan();
+    m.Status(Phase::kApproach, m.plans().back().plan_id);
+    EXPECT_TRUE(m.exec().tracker().active());
+  }
+  {
+    FakeMesh m;
+    m.Goal("nobody", 0.48, 0.0, 0.0);
+    robot_only(m, 29.0);
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    robot_only(m, 2.0);
+    ASSERT_FALSE(m.exec().tracker().active());
+    EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+    EXPECT_NE(m.updates().back().reason.find("no controller status in 30 s"), std::string::npos)
+        << m.updates().back().reason;
+  }
+}
+
 TEST(Executive, RejectsBadOptions) {
   auto o = FakeMesh::Options();
   o.executing_period_s = 1.0;

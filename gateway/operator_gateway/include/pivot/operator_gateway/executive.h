@@ -99,6 +99,10 @@ struct ExecutiveOptions {
   double status_silence_wall_s = 2.0;
   // No plan result within this wall time after a plan was sent: ABORTED [s].
   double plan_answer_timeout_wall_s = 3.0;
+  // ... unless the controller has never been heard from (no status yet: a mesh that has just
+  // started, whose discovery, or DDS Security handshakes, are not done). The plan topic is
+  // latched, so the controller gets the plan when it matches; the wait is this long [s].
+  double first_answer_timeout_wall_s = 30.0;
   // No IDLE after COMMAND_RESET within this wall time: ABORTED [s].
   double reset_timeout_wall_s = 5.0;
   // A plan starts this much sim time after the latest status, so that a lockstep run repeats
