@@ -1,10 +1,11 @@
 # Issue 7: "move the box 0.3 m ahead and 0.15 m to the left" as a goal over the operator API. The
 # planner turns the box towards the goal (about 38 deg in the first cycles), walks it and turns it
 # back; the robot follows with turning steps, and every cycle is replanned from the measured pose.
-# NOT MET reliably, so not in goal_scenario_test: the outcome flips with the stepper's timing.
-# With the stepper's shift bound at 0.3 m/s^2 it SUCCEEDED (7.6 mm / 0.018 rad, 25 steps); at
-# 0.36 (the default) it ends 1.1 cm / 0.11 rad off, 2 cm past the target, and the forward-only
-# planner refuses the correction (ABORTED); without the bound 3.1 cm / 0.20 rad, ABORTED.
+# NOT MET, so not in goal_scenario_test: it ends 3.1 cm / 0.20 rad off and is ABORTED. The
+# outcome flips with the stepper's timing: with the CoM shifts slowed to a 0.3 m/s^2 peak (tried
+# 2026-12-21, not kept: it made other goals fail) it SUCCEEDED (7.6 mm / 0.018 rad, 25 steps);
+# at 0.36 it ended 1.1 cm / 0.11 rad off, 2 cm past the target, and the forward-only planner
+# refused the correction (ABORTED).
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}

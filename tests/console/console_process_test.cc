@@ -359,14 +359,8 @@ TEST_F(ConsoleProcess, PageInChromiumShowsTheBoxSendsAGoalAndCancels) {
   EXPECT_TRUE(mesh.ConsoleRunning()) << mesh.Logs();
 }
 
-// A goal typed into the page completes: 0.1 m ahead (four or five pivot cycles), run by the
-// operator gateway and the controller on the simulator. The page shows SUCCEEDED. The page sends
-// the goal when Chromium is ready, so the start time (and with it the force-noise realisation)
-// varies from run to run; 0.2 m ahead failed one CI run in its third cycle (a turning step
-// dragged the box 3-4 cm from where the hands measured it, and the next grasp did not settle),
-// and `closed_loop_run --goal 0.58 0 0 --start-delay N` faults for 2 of 4 start times, while
-// 0.1 m ahead succeeds for all 5 tried. The controller's robustness on longer goals is the goal
-// scenes' business (fixed start times), not this test's.
+// A goal typed into the page completes: 0.2 m ahead, two pivot cycles, run by the operator
+// gateway and the controller on the simulator. The page shows SUCCEEDED.
 TEST_F(ConsoleProcess, PageGoalEnteredInChromiumCompletes) {
   if (!kHaveGateway) GTEST_SKIP() << "operator_gateway is not in this build";
   ASSERT_TRUE(Executable("/usr/bin/chromium") || getenv("PIVOT_CHROMIUM"))
@@ -375,7 +369,7 @@ TEST_F(ConsoleProcess, PageGoalEnteredInChromiumCompletes) {
   Mesh mesh(domain);
   const std::string url = mesh.WaitForUrl();
   ASSERT_FALSE(url.empty()) << mesh.Logs();
-  const auto r = Node({ScriptDir() + "/page_client.mjs", url, mesh.dir() + "/goal_done.png", "0.48", "0", "0",
+  const auto r = Node({ScriptDir() + "/page_client.mjs", url, mesh.dir() + "/goal_done.png", "0.58", "0", "0",
                        "--expect-gateway", "--until-done"},
                       600s);
   ASSERT_EQ(r.exit_code, 0) << r.output << mesh.Logs();

@@ -47,7 +47,6 @@ bool StepperOptions::IsValid(std::string* why) const {
   pos(swing_duration, "swing_duration");
   pos(middle_shift_duration, "middle_shift_duration");
   pos(final_shift_duration, "final_shift_duration");
-  pos(max_shift_acceleration, "max_shift_acceleration");
   pos(sole_length, "sole_length");
   pos(sole_width, "sole_width");
   pos(dt, "dt");
@@ -104,11 +103,11 @@ bool MomentumStepper::Start(const Eigen::Isometry3d& right_sole, const Eigen::Is
   targets_.left_foot = start_l_;
   targets_.heading = heading;
   targets_.right_support = targets_.left_support = true;
+  Enter(StepPhase::kShiftToFirstSupport);
   // The reference starts where the CoM reference was left (mid-feet if unknown).
   com_from_ = mid.head<2>();
   com_to_ = SoleCentre(options_.left_foot_first ? start_r_ : start_l_);
   targets_.com_reference = com_from_;
-  BeginShift(StepPhase::kShiftToFirstSupport, options_.first_shift_duration);
   if (why != nullptr) *why = "";
   return true;
 }
@@ -117,14 +116,6 @@ void MomentumStepper::Enter(StepPhase p) {
   phase_ = p;
   t_phase_ = 0.0;
   targets_.phase = p;
-}
-
-void MomentumStepper::BeginShift(StepPhase p, double nominal) {
-  // Peak acceleration of a min-jerk move over d in T: (10 / sqrt(3)) d / T^2.
-  const double d = (com_to_ - com_from_).norm();
-  shift_duration_ =
-      std::max(nominal, std::sqrt(10.0 / std::sqrt(3.0) * d / options_.max_shift_acceleration));
-  Enter(p);
 }
 
 Eigen::Isometry3d MomentumStepper::SwingPose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
@@ -169,7 +160,7 @@ const StepperTargets& MomentumStepper::Update(const Eigen::Vector3d& com) {
     case StepPhase::kShiftToFirstSupport:
     case StepPhase::kShiftToSecondSupport: {
       const bool first = phase_ == StepPhase::kShiftToFirstSupport;
-      const double dur = shift_duration_;
+      const double dur = first ? o.first_shift_duration : o.middle_shift_duration;
       if (shift(dur)) {
         // Stance foot of the coming swing.
         const Eigen::Isometry3d& stance =
@@ -210,16 +201,16 @@ const StepperTargets& MomentumStepper::Update(const Eigen::Vector3d& com) {
         com_from_ = targets_.com_reference;
         if (first) {
           com_to_ = SoleCentre(swing_left ? end_l_ : end_r_);
-          BeginShift(StepPhase::kShiftToSecondSupport, o.middle_shift_duration);
+          Enter(StepPhase::kShiftToSecondSupport);
         } else {
           com_to_ = 0.5 * (SoleCentre(end_r_) + SoleCentre(end_l_));
-          BeginShift(StepPhase::kShiftToCentre, o.final_shift_duration);
+          Enter(StepPhase::kShiftToCentre);
         }
       }
       break;
     }
     case StepPhase::kShiftToCentre:
-      if (shift(shift_duration_)) {
+      if (shift(o.final_shift_duration)) {
         targets_.heading = heading_end_;
         Enter(StepPhase::kDone);
       }

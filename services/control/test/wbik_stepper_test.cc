@@ -197,44 +197,5 @@ TEST(MomentumStepper, RefusesBadStepsAndWaitsForTheCoM) {
   EXPECT_FALSE(o.IsValid(nullptr));
 }
 
-// A step pair with a sideways part shifts the CoM further than the nominal 0.12 m: the shift is
-// slowed so the reference's acceleration stays within max_shift_acceleration; the paper's 50 mm
-// pair keeps its nominal durations.
-TEST(MomentumStepper, WideShiftsAreSlowedToTheAccelerationBound) {
-  Eigen::Isometry3d r = Eigen::Isometry3d::Identity(), l = Eigen::Isometry3d::Identity();
-  r.translation() = Eigen::Vector3d(0, -0.06, 0);
-  l.translation() = Eigen::Vector3d(0, 0.06, 0);
-  auto run = [&](double forward, double lateral, double turn, double* peak_accel) {
-    MomentumStepper stepper;
-    const char* why = "";
-    EXPECT_TRUE(stepper.Start(r, l, forward, lateral, turn, &why)) << why;
-    // A CoM that follows the reference exactly, so the stepper never waits for it.
-    Eigen::Vector2d c = stepper.targets().com_reference, v = Eigen::Vector2d::Zero();
-    *peak_accel = 0.0;
-    int ticks = 0;
-    const double dt = stepper.options().dt;
-    while (stepper.active() && ticks < 4000) {
-      const Eigen::Vector2d next = stepper.Update(Eigen::Vector3d(c.x(), c.y(), 0.7)).com_reference;
-      const Eigen::Vector2d v_next = (next - c) / dt;
-      if (ticks > 0) *peak_accel = std::max(*peak_accel, (v_next - v).norm() / dt);
-      c = next;
-      v = v_next;
-      ++ticks;
-    }
-    EXPECT_EQ(stepper.phase(), StepPhase::kDone);
-    return ticks * dt;
-  };
-  double a_paper = 0.0, a_wide = 0.0;
-  const StepperOptions o;
-  const double t_paper = run(0.05, 0.0, 0.0, &a_paper);
-  EXPECT_NEAR(t_paper, o.first_shift_duration + 2 * o.swing_duration + o.middle_shift_duration +
-                           o.final_shift_duration, 0.02);
-  // The yaw-in-place goal's first pair: 0.057 forward, 0.084 to the left, -15 deg.
-  const double t_wide = run(0.057, 0.084, -0.26, &a_wide);
-  EXPECT_GT(t_wide, t_paper + 0.15);
-  EXPECT_LE(a_wide, o.max_shift_acceleration * 1.02);
-  EXPECT_LE(a_paper, o.max_shift_acceleration * 1.02);
-}
-
 }  // namespace
 }  // namespace pivot::control

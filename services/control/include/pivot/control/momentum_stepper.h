@@ -34,14 +34,6 @@ struct StepperOptions {
   double swing_duration = 0.8;         // [s] per foot
   double middle_shift_duration = 1.6;  // [s] (twice the distance of the first shift)
   double final_shift_duration = 1.2;   // [s]
-  // A shift longer than the nominal one (a step pair with a sideways part, a turn) is slowed so
-  // its min-jerk acceleration peak, 5.77 d / T^2, stays below this; the nominal durations above
-  // are minimums. 0.36 keeps every forward-only pair up to 0.10 m (the planner's longest; a
-  // 0.156 m middle shift) at its nominal durations. A 0.2 m shift in 1.6 s (0.45 m/s^2) left
-  // the real robot 0.1 s behind its reference and still moving at 0.2 m/s when the other foot
-  // lifted: it tipped over the stance foot. (0.3 also slowed the 90-100 mm forward pairs, and
-  // goal-two-in-a-row then ended 3.7 cm off its first goal and faulted in the second.)
-  double max_shift_acceleration = 0.36;  // [m/s^2], > 0
   double liftoff_margin = 0.02;  // CoM inside the support sole by this much before lifting [m]
   double max_liftoff_wait = 1.0; // [s] beyond the shift duration, then failure
   double sole_length = 0.2172;   // [m] (DESIGN §4)
@@ -98,15 +90,12 @@ class MomentumStepper {
 
  private:
   void Enter(StepPhase p);
-  // Starts a CoM shift from com_from_ to com_to_ of at least `nominal` seconds.
-  void BeginShift(StepPhase p, double nominal);
   Eigen::Vector2d SoleCentre(const Eigen::Isometry3d& x) const { return x.translation().head<2>(); }
   Eigen::Isometry3d SwingPose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) const;
 
   StepperOptions options_;
   StepPhase phase_ = StepPhase::kIdle;
   double t_phase_ = 0.0;
-  double shift_duration_ = 0.0;  // of the shift in progress [s]
   Eigen::Isometry3d start_r_, start_l_, end_r_, end_l_;
   double heading_start_ = 0.0, heading_end_ = 0.0;
   Eigen::Vector2d com_from_ = Eigen::Vector2d::Zero(), com_to_ = Eigen::Vector2d::Zero();
