@@ -81,6 +81,16 @@ bool SecureMesh::pki_ok_ = false;
 
 // First, so that the refusals below are refusals of a working mesh.
 TEST_F(SecureMesh, AuthenticatedOperatorGoalSucceedsAndItsCancelIsObeyed) {
+  // The goal is sent once operator_gateway has heard pivot_control. Fast DDS resends a lost
+  // PKI-DH handshake message with exponential back-off, so on a loaded machine one pair of the
+  // five participants can take more than the gateway's 30 s first-answer limit to authenticate
+  // (a clean-clone CI run: the gateway and the controller never matched within 30 s while the
+  // estimator matched both). That is discovery, not the goal under test; it gets 180 s here.
+  const auto heard = [] {
+    return procs_->Log("operator_gateway").find("controller heard") != std::string::npos;
+  };
+  ASSERT_TRUE(WaitUntil(heard, 180s))
+      << "operator_gateway never heard pivot_control on the secure mesh\n" << procs_->Logs();
   // Not one of procs_ (the mesh's services, which must keep running): it is meant to end.
   // --wait: the PKI-DH handshakes of four secure participants can take longer than the
   // default 10 s of discovery on a loaded machine.

@@ -170,7 +170,13 @@ class OperatorGateway : public Service {
         Publish(context, &actions);
       }
       events.clear();
-      if (have_status) executive_.OnStatus(status, Wall(), &actions);
+      if (have_status) {
+        // Said once: on a secure mesh the PKI handshake with pivot_control can take tens of
+        // seconds on a loaded machine, and an operator (or a test) wants to know when it is done.
+        if (!controller_heard_) spdlog::info("pivot/control/status: controller heard (t {:.3f})", status.stamp);
+        controller_heard_ = true;
+        executive_.OnStatus(status, Wall(), &actions);
+      }
       // The robot's latest stamp is taken just before the wall-clock checks, with the wall time
       // it ARRIVED at: the robot-silence verdict must measure the robot, not a pause of this
       // thread (planning, a slow write) between the arrival and now.
@@ -314,6 +320,7 @@ class OperatorGateway : public Service {
   std::deque<Event> inbox_;
   og::ControlSnapshot status_;
   bool status_fresh_ = false;
+  bool controller_heard_ = false;  // Run's thread only
   double robot_stamp_ = 0.0;
   double robot_arrival_ = 0.0;  // Wall() when robot_stamp_ arrived
   bool robot_fresh_ = false;
