@@ -7,7 +7,8 @@
 // The goals that must SUCCEED run in ./pivot test as scenes (tests/scenarios goal_scenario_test:
 // half a metre ahead, two in a row, preemption). The DISABLED_ cases below are the same goals
 // driven from here, run by hand with --gtest_also_run_disabled_tests; of them, "ahead and left"
-// and "30 degrees in place" still end ABORTED / refused (issue 7, README.md has the figures).
+// and "30 degrees in place" (with the default 2 cm; the scene goal-turn-in-place asks for 6 cm
+// and succeeds) still end ABORTED / refused (issue 7, README.md has the figures).
 #include <gtest/gtest.h>
 
 #include <cmath>

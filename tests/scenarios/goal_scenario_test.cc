@@ -67,6 +67,18 @@ TEST(GoalScenarioTest, ASecondGoalPreemptsTheFirstAndSucceeds) {
   ExpectSucceededWithinTolerance(goals[1]);
 }
 
+// +30 deg of yaw in place, with the 6 cm position tolerance a turn about the near vertices
+// needs (deploy/scenarios/goal-turn-in-place.yaml says why: the turn drifts the box about
+// 4 cm sideways). The yaw tolerance is the default 0.05 rad. Truth, not the gateway's estimate.
+TEST(GoalScenarioTest, ThirtyDegreesInPlaceSucceedsWithinItsTolerance) {
+  const SceneRun r = RunGoalScene("goal-turn-in-place", 58);
+  const json& goals = GoalsOf(r, 1);
+  if (goals.size() != 1) return;
+  EXPECT_EQ(goals[0].value("status", ""), "SUCCEEDED") << goals[0];
+  EXPECT_LE(goals[0].value("error_m", 1.0), 0.06) << goals[0];
+  EXPECT_LE(goals[0].value("error_yaw_rad", 1.0), 0.05) << goals[0];
+}
+
 // Bad goals are REJECTED with a reason and nothing moves; the good goal after them succeeds.
 TEST(GoalScenarioTest, BadGoalsAreRejectedAndTheNextGoodGoalSucceeds) {
   const SceneRun r = RunGoalScene("goal-bad-then-good", 47);

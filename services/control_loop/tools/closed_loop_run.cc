@@ -62,6 +62,11 @@ int main(int argc, char** argv) {
                  "PlanPivotSequence from the hand-measured box pose, run the first cycle (two "
                  "primitives and the steps after them) on a fresh loop, repeat")->expected(3);
   app.add_option("--cycles", max_cycles, "with --goal: at most this many cycles (0: 40)");
+  double max_rotate_deg = 0.0, max_step_m = 0.0, max_step_turn_deg = 0.0, tolerance_m = 0.02;
+  app.add_option("--tolerance", tolerance_m, "with --goal: the goal's position tolerance, m (0.02)");
+  app.add_option("--max-step", max_step_m, "with --goal: the planner's max_step_length_m (0: its default)");
+  app.add_option("--max-step-turn", max_step_turn_deg, "with --goal: the planner's max_step_turn_rad in degrees (0: its default)");
+  app.add_option("--max-rotate", max_rotate_deg, "with --goal: the planner's max_rotate_rad in degrees (0: its default)");
   CLI11_PARSE(app, argc, argv);
 
   if (hybrid) bullet.servo_mode = pivot::sim::BulletOptions::ServoMode::kHybrid;
@@ -87,7 +92,12 @@ int main(int argc, char** argv) {
   const auto& bs = bullet.box.size;
   pg::BoxGeometry box(bs[0], bs[1], bs[2]);
   auto plan_goal = [&](const pg::FloorPose& from, std::vector<pg::PivotStep>* out) {
-    const pg::Plan plan = pg::PlanPivotSequence(box, from, {goal[0], goal[1], goal[2]});
+    pg::PlannerOptions planner;
+    if (max_rotate_deg > 0) planner.max_rotate_rad = max_rotate_deg * M_PI / 180.0;
+    if (max_step_m > 0) planner.max_step_length_m = max_step_m;
+    planner.position_tolerance_m = tolerance_m;
+    if (max_step_turn_deg > 0) planner.max_step_turn_rad = max_step_turn_deg * M_PI / 180.0;
+    const pg::Plan plan = pg::PlanPivotSequence(box, from, {goal[0], goal[1], goal[2]}, planner);
     if (!plan.ok) {
       std::printf("planner: %s\n", plan.reason.c_str());
       return false;
@@ -232,7 +242,7 @@ int main(int argc, char** argv) {
                   st.left_sole.translation().x(), st.left_sole.translation().y());
       if (goal.empty()) break;
       const double ex = goal[0] - m.x, ey = goal[1] - m.y;
-      if (std::hypot(ex, ey) <= 0.02 && std::abs(std::remainder(goal[2] - m.yaw, 2 * M_PI)) <= 0.05) {
+      if (std::hypot(ex, ey) <= tolerance_m && std::abs(std::remainder(goal[2] - m.yaw, 2 * M_PI)) <= 0.05) {
         std::printf("goal reached (measured)\n");
         break;
       }

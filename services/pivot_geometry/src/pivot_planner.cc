@@ -222,10 +222,12 @@ double RotateDuration(double beta, const PlannerOptions& o) {
 // The items of a plan: incline - rotate - incline back per primitive, robot steps after a
 // primitive whenever the box centre has moved more than D since the robot's last step or the
 // box yaw is more than the yaw trigger off the robot's heading; the steps put the robot back at
-// its offset behind the box centre.
+// its offset behind the box centre. `no_steps`: primitives only (the controller's follow
+// step moves the robot).
 std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
                                  const std::vector<Vertex>& verts,
-                                 const std::vector<double>& betas, const PlannerOptions& o) {
+                                 const std::vector<double>& betas, const PlannerOptions& o,
+                                 bool no_steps = false) {
   std::vector<PivotStep> steps;
   steps.reserve(betas.size() * 4);
   const Eigen::Vector2d robot_body(o.robot_offset_x_m, o.robot_offset_y_m);
@@ -259,7 +261,8 @@ std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
     p = Pivot(p, Eigen::Vector2d(vb.x(), vb.y()), beta, nullptr);
     const double moved = (p.c - c_at_last_step).norm();
     const double turned = std::abs(p.yaw - robot_yaw);
-    if (moved > o.step_trigger_distance_m || turned > o.step_trigger_yaw_rad) {
+    if ((moved > o.step_trigger_distance_m || turned > o.step_trigger_yaw_rad) &&
+        !no_steps) {
       emit_steps(p);
       c_at_last_step = p.c;
     }
@@ -415,10 +418,14 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
     double time = std::numeric_limits<double>::infinity();
     std::vector<Vertex> verts;
     std::vector<double> beta;
+    bool no_steps = false;
   } best;
-  // Accept a solution whose weighted end-pose error (1 = at the tolerance) is below this.
-  constexpr double kAccept = 0.1;
-  auto consider = [&](Vertex first, std::vector<double> beta) {
+  // Accept a solution whose weighted end-pose error (1 = at the tolerance) is below this: a
+  // tenth of the tolerance, or, for a tolerance wider than 2 cm, all but 18 mm of it (the
+  // closed loop's execution error is a few millimetres; a goal that asks for less precision
+  // lets the planner use plans that are exact only within it, e.g. a turn in place below).
+  const double kAccept = std::max(0.1, 1.0 - 0.018 / o.position_tolerance_m);
+  auto consider = [&](Vertex first, std::vector<double> beta, bool no_steps = false) {
     if (beta.empty() || static_cast<int>(beta.size()) > o.max_primitives) return;
     std::vector<Vertex> verts = Alternating(first, beta.size());
     ++plan.summary.candidates_tried;
@@ -434,15 +441,33 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
       beta = std::move(kb);
     }
     // Execution time including the robot steps the solution needs.
-    const double t = TotalDuration(EmitItems(box, s0, verts, beta, o));
+    const double t = TotalDuration(EmitItems(box, s0, verts, beta, o, no_steps));
     if (!best.found || t < best.time - 1e-9) {
       best.found = true;
       best.time = t;
       best.verts = std::move(verts);
       best.beta = std::move(beta);
+      best.no_steps = no_steps;
     }
   };
 
+  // Turn in place with two primitives. To first order a primitive of beta about a near vertex
+  // moves the box centre by beta * (-+dy/2, dx/2) in the box frame, so any such turn drifts the
+  // box sideways by dx/2 times the turn, however it is split (30 deg of a 0.2 m deep box:
+  // 5 cm; second order brings it to 4 cm); only a goal whose tolerance is that wide accepts it.
+  // The first primitive is the one that moves the box away from the robot (CCW about
+  // near_left, CW about near_right): the other order swings the other near corner back towards
+  // the robot's leg (in Bullet the robot fell at 16 s when a +30 deg turn began about
+  // near_right, and it turned when the turn began about near_left). The plan has no step items:
+  // the controller's follow step (ControllerOptions::auto_step) moves the robot after the turn.
+  // With the planner's two wide turning steps (9 cm sideways, 15 deg each) the box turned 2 deg
+  // back in the hands; with a step between the primitives, 4 deg. This candidate goes first, so
+  // that the same primitives with steps do not replace it on a tie.
+  if (std::abs(yaw_change) >= 10.0 * kDeg &&
+      std::abs(yaw_change) <= 2.0 * o.max_rotate_rad + o.yaw_tolerance_rad) {
+    consider(yaw_change > 0.0 ? Vertex::kNearLeft : Vertex::kNearRight,
+             {0.5 * yaw_change, 0.5 * yaw_change}, true);
+  }
   const double heading = s0.yaw + bearing;
   const double turn1 = WrapAngle(heading - s0.yaw);
   const double turn2 = st.yaw - heading;
@@ -486,7 +511,7 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
     return reject(PlanStatus::kNoSolution, os.str());
   }
 
-  plan.steps = EmitItems(box, s0, best.verts, best.beta, o);
+  plan.steps = EmitItems(box, s0, best.verts, best.beta, o, best.no_steps);
 
   // The plan's own prediction is the reference (what scoring calls box.planned_final).
   const SequencePrediction pred = PredictSequence(box, initial, plan.steps);

@@ -161,6 +161,42 @@ TEST(PivotGeometryPlanner, OtherBoxSizes) {
   }
 }
 
+// A turn in place drifts the box sideways by half its depth times the turn (first order), so
+// with a tolerance wider than that the planner takes the two-primitive turn: first about the
+// near vertex whose rotation moves the box away from the robot, no step items (the
+// controller's follow step moves the robot). With the default 2 cm it does not.
+TEST(PivotGeometryPlanner, TurnInPlaceWithAWideToleranceIsTwoPrimitivesAwayFromTheRobot) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.38, 0.0, 0.0};
+  for (const double turn : {30.0 * kDeg, -30.0 * kDeg, 20.0 * kDeg}) {
+    SCOPED_TRACE(::testing::Message() << "turn " << turn / kDeg << " deg");
+    PlannerOptions o;
+    o.position_tolerance_m = 0.06;
+    const Plan plan = PlanPivotSequence(box, start, Compose(start, 0.0, 0.0, turn), o);
+    ASSERT_TRUE(plan.ok) << plan.reason;
+    EXPECT_EQ(plan.summary.primitives, 2);
+    EXPECT_EQ(plan.summary.robot_steps, 0);
+    ASSERT_EQ(plan.steps.size(), 6u);
+    const Vertex away = turn > 0.0 ? Vertex::kNearLeft : Vertex::kNearRight;
+    EXPECT_EQ(plan.steps[1].type, StepType::kRotate);
+    EXPECT_EQ(plan.steps[1].vertex, away);
+    const Vertex other = away == Vertex::kNearLeft ? Vertex::kNearRight : Vertex::kNearLeft;
+    EXPECT_EQ(plan.steps[4].vertex, other);
+    EXPECT_GT(plan.steps[1].angle_rad * turn, 0.0);
+    EXPECT_GT(plan.steps[4].angle_rad * turn, 0.0);
+    const SequencePrediction pred = PredictSequence(box, start, plan.steps);
+    ASSERT_TRUE(pred.ok) << pred.error;
+    const double drift = std::hypot(pred.final_pose.x - start.x, pred.final_pose.y - start.y);
+    // All but 18 mm of the tolerance, and the drift is the physics: about dx/2 * turn.
+    EXPECT_LE(drift, 0.06 - 0.018 + 1e-9);
+    EXPECT_NEAR(drift, 0.5 * box.dx() * std::abs(turn), 0.015);
+    EXPECT_LE(std::abs(WrapAngle(pred.final_pose.yaw - turn)), 0.05);
+  }
+  const Plan tight = PlanPivotSequence(box, start, Compose(start, 0.0, 0.0, 30.0 * kDeg));
+  ASSERT_TRUE(tight.ok) << tight.reason;
+  EXPECT_GT(tight.summary.primitives, 2);
+}
+
 TEST(PivotGeometryPlanner, TrivialGoalNeedsNoSteps) {
   const BoxGeometry box = PaperBox();
   const FloorPose start{0.4, 0.1, 0.2};

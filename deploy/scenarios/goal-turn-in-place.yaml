@@ -1,0 +1,22 @@
+# Issue 7: "+30 deg of yaw in place" as a goal over the operator API. Pivots about the near
+# vertices cannot turn the box on the spot: to first order each primitive of beta moves the
+# box centre by beta * dx/2 sideways in the box frame, so a 30 deg turn of this 0.2 m deep box
+# drifts it 5 cm to the left (4 cm with the second order), however the turn is split. To end
+# within the default 2 cm it would have to park (turn, walk back, turn), which the near-vertex
+# gait can only do by swinging a corner back into the robot's legs. So the goal asks for
+# 6 cm: the planner then takes the two-primitive turn (first about near_left, which moves the
+# box away from the robot; the other order tipped the robot over at 16 s), and the controller's
+# follow step moves the robot after it.
+name: goal-turn-in-place
+box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
+grasp: {height: 0.62, force: 25.0}
+goals:
+  - {target: [0.38, 0.0, 0.5236], position_tolerance: 0.06}
+mode: lockstep
+time_limit: 120
+noise: {force_std: 0.5}
+expect:
+  fell: false
+  goals_succeeded: 1
+  goals[0].error_m: {max: 0.06}
+  goals[0].error_yaw_rad: {max: 0.05}
