@@ -5,7 +5,11 @@
 # outcome flips with the stepper's timing: with the CoM shifts slowed to a 0.3 m/s^2 peak (tried
 # 2026-12-21, not kept: it made other goals fail) it SUCCEEDED (7.6 mm / 0.018 rad, 25 steps);
 # at 0.36 it ended 1.1 cm / 0.11 rad off, 2 cm past the target, and the forward-only planner
-# refused the correction (ABORTED).
+# refused the correction (ABORTED). On e1b9bb4 (21 Dec) the gateway even reported SUCCEEDED
+# (hands' measurement 0.680, 0.159, 0.002) while in truth, at the end of the last primitive, the
+# box was pulled 18 cm back towards the robot and tilted 20 deg; the robot stepped twice,
+# released, and the box toppled (truth 11 cm off): the controller does not notice a box that
+# leaves the hands' grip.
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
