@@ -698,18 +698,20 @@ EstimateSummary Estimator::Update() {
   if (options_.compute_covariance && cov_due) {
     const auto t_cov = std::chrono::steady_clock::now();
     ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
+    co.algorithm_type = ceres::SPARSE_QR;
     co.num_threads = options_.num_threads;
-    co.null_space_rank = -1;
     std::vector<std::pair<const double*, const double*>> blocks = {
         {mass_, mass_}, {mass_, com_}, {com_, com_}, {grasp_[0], grasp_[0]},
         {grasp_[1], grasp_[1]}};
-    // Dense SVD: fastest here (a few dozen parameters) and safe if the Jacobian were ever rank
-    // deficient; sparse QR is the fallback.
+    // Sparse QR first: the dense SVD factors the whole tall Jacobian (a few hundred rows per
+    // second of window) and took 1.6 ms at the default window, 8 ms at 401 samples, against
+    // 1.3 and 6 ms (bench_estimation). The weak priors keep the Jacobian full rank; if QR
+    // still fails (rank deficiency), the dense SVD with its null-space handling is the fallback.
     auto cov = std::make_unique<ceres::Covariance>(co);
     bool computed = cov->Compute(blocks, problem_.get());
     if (!computed) {
-      co.algorithm_type = ceres::SPARSE_QR;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.null_space_rank = -1;
       cov = std::make_unique<ceres::Covariance>(co);
       computed = cov->Compute(blocks, problem_.get());
     }
