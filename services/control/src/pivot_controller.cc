@@ -276,7 +276,30 @@ void PivotController::Reset() {
   vertical_offset_ = 0.0;
   left_trim_ = 0.0;
   load_feedforward_.setZero();
+  load_factor_ = 0.0;
 }
+
+bool PivotController::LiftsFromRest(int i) const {
+  const auto& segs = trajectory_.segments();
+  if (i < 0 || i >= static_cast<int>(segs.size())) return false;
+  const pivot_geometry::Segment& s = segs[static_cast<std::size_t>(i)];
+  return s.step.type == StepType::kIncline && !s.start.inclined;
+}
+
+bool PivotController::LandsToRest(int i) const {
+  const auto& segs = trajectory_.segments();
+  if (i < 0 || i >= static_cast<int>(segs.size())) return false;
+  const pivot_geometry::Segment& s = segs[static_cast<std::size_t>(i)];
+  if (s.step.type != StepType::kIncline || s.end.inclined) return false;
+  if (i + 1 == static_cast<int>(segs.size())) return true;
+  const pivot_geometry::Segment& after = segs[static_cast<std::size_t>(i + 1)];
+  return !(after.step.type == StepType::kIncline && !after.start.inclined);
+}
+
+namespace {
+// Where a landing's hold sits: just before its end, so the clock stays in the landing segment.
+constexpr double kLoadHoldLead = 1e-6;  // [s]
+}  // namespace
 
 double PivotController::DesiredVerticalLoad(double t) const {
   const auto& segs = trajectory_.segments();
@@ -289,7 +312,9 @@ double PivotController::DesiredVerticalLoad(double t) const {
   const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
   // Standing on the vertex needs the moment balance; resting flat needs nothing. Blend over
   // the first degree of tilt (the floor still carries the box through its edge there).
-  const double on_vertex = std::clamp(tilt / (M_PI / 180.0), 0.0, 1.0);
+  const double on_vertex = options_.load_ramp_duration > 0.0
+                               ? load_factor_
+                               : std::clamp(tilt / (M_PI / 180.0), 0.0, 1.0);
   if (on_vertex <= 0.0) return 0.0;
   const Eigen::Vector3d com = b * Eigen::Vector3d(0.0, 0.0, 0.5 * box_.dz());
   const Eigen::Vector3d grasp = b * (0.5 * (grasp_r_box_ + grasp_l_box_));
@@ -545,6 +570,20 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         const auto& segs = trajectory_.segments();
         const int prev = trajectory_.SegmentIndexAt(seq_t_);
         double t_next = std::min(seq_t_ + dt, trajectory_.duration());
+        const bool ramps = o.load_ramp_duration > 0.0;
+        const double ramp_rate = ramps ? dt / o.load_ramp_duration : 0.0;
+        if (ramps && prev >= 0) {
+          // The sequence clock holds at a lift's start while the load ramps up, and at the end
+          // of a landing before a step or the end of the plan while it ramps down.
+          const pivot_geometry::Segment& p = segs[static_cast<std::size_t>(prev)];
+          if (LiftsFromRest(prev) && load_factor_ < 1.0 && seq_t_ <= p.t_start + 1e-9) {
+            load_factor_ = std::min(1.0, load_factor_ + ramp_rate);
+            t_next = seq_t_;
+          } else if (LandsToRest(prev) && load_factor_ > 0.0 && t_next >= p.t_end - kLoadHoldLead) {
+            load_factor_ = std::max(0.0, load_factor_ - ramp_rate);
+            t_next = p.t_end - kLoadHoldLead;
+          }
+        }
         const int idx = trajectory_.SegmentIndexAt(t_next);
         bool stepping = false;
         if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_segment_ != idx) {
@@ -566,11 +605,18 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
                     (idx == prev && t_next >= trajectory_.duration() - 1e-9))) {
           // Paper Fig. 2: after a primitive (also the last one) the robot follows the box
           // (unless the plan's next item is a step).
-          auto_step_after_ = prev;
           const Eigen::Vector2d mid =
               0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
           Eigen::Vector3d st;
-          if (FollowStep(segs[prev].end_pose.Floor(), mid, targets_.heading, &st)) {
+          if (!FollowStep(segs[prev].end_pose.Floor(), mid, targets_.heading, &st)) {
+            auto_step_after_ = prev;
+          } else if (ramps && load_factor_ > 0.0) {
+            // The hands carried the box through this landing towards the next lift: set it
+            // down (ramp the load to 0, clock held at the landing's end) before stepping.
+            load_factor_ = std::max(0.0, load_factor_ - ramp_rate);
+            t_next = segs[prev].t_end - kLoadHoldLead;
+          } else {
+            auto_step_after_ = prev;
             KeepBoxClearance(box_,
                              box_measured_valid_ ? box_measured_.Floor() : segs[prev].end_pose.Floor(),
                              mid, targets_.heading, &st);
@@ -581,7 +627,13 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         }
         seq_t_ = t_next;
         if (o.balance_feedforward) {
-          const double ahead = DesiredVerticalLoad(seq_t_ + o.balance_feedforward_lead);
+          // With load ramps the look-ahead stays in the segment: the next one may be a step
+          // (no load) while the ramp down at this one's end is still to come.
+          double t_ahead = seq_t_ + o.balance_feedforward_lead;
+          const int cur = trajectory_.SegmentIndexAt(seq_t_);
+          if (o.load_ramp_duration > 0.0 && cur >= 0)
+            t_ahead = std::min(t_ahead, segs[static_cast<std::size_t>(cur)].t_end - kLoadHoldLead);
+          const double ahead = DesiredVerticalLoad(t_ahead);
           const Eigen::Vector2d hand_mid =
               0.5 * (targets_.right_hand.translation() + targets_.left_hand.translation()).head<2>();
           load_feedforward_ = -ahead * (hand_mid - com_nominal_) / (model_.total_mass() * o.gravity);

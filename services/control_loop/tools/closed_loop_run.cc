@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   app.add_option("--hand-rot", options.controller.ik.hand_orientation_weight, "");
   app.add_option("--hand-normal", options.controller.ik.hand_normal_weight, "");
   app.add_option("--ff-lead", options.controller.balance_feedforward_lead, "s");
+  app.add_option("--load-ramp", options.controller.load_ramp_duration, "s (0: off)");
   app.add_flag("!--no-ff", options.controller.balance_feedforward, "");
   app.add_option("--waist-height-weight", options.controller.ik.waist_height_weight, "");
   app.add_option("--max-vrate", options.controller.max_vertical_rate, "m/s");

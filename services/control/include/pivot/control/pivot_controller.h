@@ -79,6 +79,16 @@ struct ControllerOptions {
   bool balance_feedforward = true;
   double balance_feedforward_lead = 0.05;  // [s]
   double vertical_load_share = 1.0;   // fraction of the moment-balance load asked of the hands
+  // Load transfers happen while the box is flat and the sequence clock holds: before a lift
+  // from rest the hands' wanted load ramps from 0 to the carrying load over this time, after a
+  // landing that leaves the box resting it ramps back to 0, and between two primitives (a
+  // landing straight into the next lift) the hands keep carrying. Without it the load followed
+  // the tilt, and the box's weight moved between the floor and the hands within ~30 ms when it
+  // lifted onto or landed off its vertex (its contacts are stiff), which the balance
+  // feed-forward, planned on the tilt, could not follow: p_s jumped by 1.1-1.7 cm at each of
+  // the four transfers of Table 2. 0 = off (the load follows the planned tilt over its first
+  // degree).
+  double load_ramp_duration = 0.0;    // [s]
   double max_vertical_offset = 0.03;  // |offset| bound [m]
   double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
   double grasp_force_tolerance = 3.0;  // |f - f_xd| for the grasp to count as settled [N]
@@ -243,6 +253,10 @@ class PivotController {
   // One cycle of holding the box at the sequence time seq_t_: vertical load regulation, left
   // press trim, impedance step of the right hand, hand targets. Returns the desired load.
   double HoldBox(double measured_load, double f_right, double f_left);
+  // Segment i is an incline that lifts the box from flat / lands it flat before a step item
+  // or the end of the plan (not straight into the next lift).
+  bool LiftsFromRest(int i) const;
+  bool LandsToRest(int i) const;
   void TrimLeftPress(double f_left);  // left_trim_ integrates the left force error
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
@@ -296,6 +310,8 @@ class PivotController {
   bool box_measured_valid_ = false;
   pivot_geometry::BoxPose3 box_measured_;
   Eigen::Vector2d load_feedforward_ = Eigen::Vector2d::Zero();
+  // Load ramps (load_ramp_duration): the share of the carrying load wanted now.
+  double load_factor_ = 0.0;
   double last_t_ = 0.0;
   double seq_t_ = 0.0;
   int step_segment_ = -1;   // segment whose step is running / done
