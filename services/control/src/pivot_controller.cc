@@ -83,6 +83,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.vertical_load_share must be in [0, 1]; ";
   if (!(std::isfinite(balance_feedforward_lead) && balance_feedforward_lead >= 0.0))
     err << "ControllerOptions.balance_feedforward_lead must be >= 0; ";
+  if (!(std::isfinite(load_ramp_duration) && load_ramp_duration >= 0.0))
+    err << "ControllerOptions.load_ramp_duration must be >= 0 (0 = off); ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
     err << "ControllerOptions.left_press_depth must be within +-0.05 m; ";
   if (!(std::isfinite(max_input_gap) && max_input_gap >= 0.0))
@@ -311,7 +313,8 @@ double PivotController::DesiredVerticalLoad(double t) const {
   const Eigen::Vector3d up = b.rotation.col(2);
   const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
   // Standing on the vertex needs the moment balance; resting flat needs nothing. Blend over
-  // the first degree of tilt (the floor still carries the box through its edge there).
+  // the first degree of tilt (the floor still carries the box through its edge there), or, with
+  // load ramps, take the ramp's share.
   const double on_vertex = options_.load_ramp_duration > 0.0
                                ? load_factor_
                                : std::clamp(tilt / (M_PI / 180.0), 0.0, 1.0);

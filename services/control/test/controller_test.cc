@@ -347,6 +347,10 @@ TEST(PivotController, RefusesBadPlansAndOptions) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("dt"), std::string::npos);
   EXPECT_THROW(PivotController(m, o), std::invalid_argument);
+  ControllerOptions ramps;
+  ramps.load_ramp_duration = -0.1;
+  EXPECT_FALSE(ramps.IsValid(&why));
+  EXPECT_NE(why.find("load_ramp_duration"), std::string::npos) << why;
 }
 
 }  // namespace
