@@ -8,8 +8,9 @@
 # refused the correction (ABORTED). On e1b9bb4 (21 Dec) the gateway even reported SUCCEEDED
 # (hands' measurement 0.680, 0.159, 0.002) while in truth, at the end of the last primitive, the
 # box was pulled 18 cm back towards the robot and tilted 20 deg; the robot stepped twice,
-# released, and the box toppled (truth 11 cm off): the controller does not notice a box that
-# leaves the hands' grip.
+# released, and the box toppled (truth 11 cm off). Since then the controller faults when the
+# hands' vertical load is more than two box weights off the plan (it was 45-56 N down against
+# +29 N wanted): the same run now ends ABORTED in its last cycle (truth 18 cm / 0.12 rad off).
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}

@@ -83,6 +83,10 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.vertical_load_share must be in [0, 1]; ";
   if (!(std::isfinite(balance_feedforward_lead) && balance_feedforward_lead >= 0.0))
     err << "ControllerOptions.balance_feedforward_lead must be >= 0; ";
+  if (!(std::isfinite(load_error_fault) && load_error_fault >= 0.0))
+    err << "ControllerOptions.load_error_fault must be >= 0 (0 = off); ";
+  if (!(std::isfinite(load_error_fault_time) && load_error_fault_time > 0.0))
+    err << "ControllerOptions.load_error_fault_time must be > 0; ";
   if (!(std::isfinite(load_ramp_duration) && load_ramp_duration >= 0.0))
     err << "ControllerOptions.load_ramp_duration must be >= 0 (0 = off); ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
@@ -273,7 +277,7 @@ void PivotController::Reset() {
   t_phase_ = seq_t_ = 0.0;
   step_segment_ = auto_step_after_ = -1;
   steps_done_ = 0;
-  settled_ = force_low_ = balance_bad_ = 0.0;
+  settled_ = force_low_ = balance_bad_ = load_bad_ = 0.0;
   rest_time_ = rest_wait_ = rest_load_ = 0.0;
   vertical_offset_ = 0.0;
   left_trim_ = 0.0;
@@ -437,6 +441,7 @@ bool PivotController::StartStep(double forward, double lateral, double turn) {
     return false;
   }
   phase_ = Phase::kStep;
+  load_bad_ = 0.0;
   t_phase_ = 0.0;
   return true;
 }
@@ -563,7 +568,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           phase_ = Phase::kManipulate;
           t_phase_ = 0.0;
           seq_t_ = 0.0;
-          force_low_ = 0.0;
+          force_low_ = load_bad_ = 0.0;
         } else if (t_phase_ > o.grasp_timeout) {
           Fault("grasp: forces did not settle to f_xd within grasp_timeout", out);
         }
@@ -647,6 +652,17 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
                          ? force_low_ + dt : 0.0;
         if (force_low_ > o.force_loss_time) {
           Fault("manipulation: contact force lost (below min_manipulation_force)", out);
+          break;
+        }
+        load_bad_ = o.load_error_fault > 0.0 &&
+                            std::abs(vertical_load - vertical_load_desired) >
+                                o.load_error_fault * o.box_mass * o.gravity
+                        ? load_bad_ + dt
+                        : 0.0;
+        if (load_bad_ > o.load_error_fault_time) {
+          Fault("manipulation: the hands' vertical load is more than load_error_fault box weights "
+                "off the plan's (the box is caught or out of the grasp)",
+                out);
           break;
         }
         if (!stepping && seq_t_ >= trajectory_.duration() - 1e-9) {

@@ -35,6 +35,7 @@ struct RunStats {
   bool joints_in_limits = true;
   double t_last_step = -1.0, t_release = -1.0;  // [s] last tick in kStep, first in kRelease
   std::string release_message;
+  std::string final_message;
 };
 
 struct Scene {
@@ -131,6 +132,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   r.steps_done = out.steps_done;
   r.final_phase = out.phase;
   if (out.phase == Phase::kFault) std::printf("fault: %s\n", out.message);
+  r.final_message = out.message;
   r.rf1 = c.ik().FramePose(c.ik().right_foot_frame()).translation();
   r.lf1 = c.ik().FramePose(c.ik().left_foot_frame()).translation();
   return r;
@@ -182,6 +184,18 @@ TEST(PivotController, ReleasesOnlyOnceTheFloorCarriesTheBox) {
   EXPECT_LT(rested.t_release - rested.t_last_step, o.rest_settle_time + 0.1);
   EXPECT_GE(rested.t_release - rested.t_last_step, o.rest_settle_time);
   EXPECT_EQ(rested.release_message.find("not resting"), std::string::npos) << rested.release_message;
+}
+
+TEST(PivotController, FaultsWhenTheHandsLoadIsFarOffThePlan) {
+  // 50 N in each hand from the first manipulation step on: 100 N against at most the box's
+  // weight (29.4 N) wanted, more than load_error_fault (2) weights off, so the controller
+  // faults after load_error_fault_time instead of pivoting a box it does not hold as planned.
+  const ControllerOptions o;
+  const RunStats r = RunPaperScene(0.38, 50.0);
+  ASSERT_EQ(r.final_phase, Phase::kFault);
+  EXPECT_NE(r.final_message.find("vertical load"), std::string::npos) << r.final_message;
+  EXPECT_GE(r.grasp_done_t, 0.0);
+  EXPECT_EQ(r.steps_done, 0);
 }
 
 TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {
@@ -351,6 +365,10 @@ TEST(PivotController, RefusesBadPlansAndOptions) {
   ramps.load_ramp_duration = -0.1;
   EXPECT_FALSE(ramps.IsValid(&why));
   EXPECT_NE(why.find("load_ramp_duration"), std::string::npos) << why;
+  ControllerOptions load_check;
+  load_check.load_error_fault_time = 0.0;
+  EXPECT_FALSE(load_check.IsValid(&why));
+  EXPECT_NE(why.find("load_error_fault_time"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -98,6 +98,13 @@ struct ControllerOptions {
                                        // the faces of a box measured a few mm off)
   double min_manipulation_force = 5.0; // either hand below this ... [N]
   double force_loss_time = 0.25;       // ... for this long during manipulation: fault [s]
+  // The hands' measured vertical load this far off the wanted one (in box weights) for this long
+  // during manipulation: fault. Passing Table 2 and goal runs stay within 1 weight (<= 30 N for
+  // the 3 kg box); in a goal run whose box was caught and pulled 18 cm back the hands pressed
+  // down 45-56 N against +29 N wanted for 0.35 s, and, without this check, the goal SUCCEEDED on
+  // the hands' measurement while the released box toppled.
+  double load_error_fault = 2.0;       // [box weights]; 0 = off
+  double load_error_fault_time = 0.15; // [s]
   double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
   double release_duration = 1.0;       // [s]
   // Rest check before release. Pads are compliant and the box can lag behind (or turn in) the
@@ -317,7 +324,7 @@ class PivotController {
   int step_segment_ = -1;   // segment whose step is running / done
   int auto_step_after_ = -1;  // segment after which an automatic step ran
   int steps_done_ = 0;
-  double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0;
+  double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0, load_bad_ = 0.0;
   double rest_time_ = 0.0, rest_wait_ = 0.0;  // rest check at the end of the sequence
   double rest_load_ = 0.0;                     // low-passed vertical hand load [N]
   WholeBodyTargets targets_;
