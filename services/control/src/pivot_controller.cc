@@ -580,6 +580,11 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         double t_next = std::min(seq_t_ + dt, trajectory_.duration());
         const bool ramps = o.load_ramp_duration > 0.0;
         const double ramp_rate = ramps ? dt / o.load_ramp_duration : 0.0;
+        // Sets the box down: the load ramps towards 0 with the clock held at `landing`'s end.
+        auto set_down = [&](const pivot_geometry::Segment& landing) {
+          load_factor_ = std::max(0.0, load_factor_ - ramp_rate);
+          t_next = landing.t_end - kLoadHoldLead;
+        };
         if (ramps && prev >= 0) {
           // The sequence clock holds at a lift's start while the load ramps up, and at the end
           // of a landing before a step or the end of the plan while it ramps down.
@@ -588,8 +593,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
             load_factor_ = std::min(1.0, load_factor_ + ramp_rate);
             t_next = seq_t_;
           } else if (LandsToRest(prev) && load_factor_ > 0.0 && t_next >= p.t_end - kLoadHoldLead) {
-            load_factor_ = std::max(0.0, load_factor_ - ramp_rate);
-            t_next = p.t_end - kLoadHoldLead;
+            set_down(p);
           }
         }
         const int idx = trajectory_.SegmentIndexAt(t_next);
@@ -620,9 +624,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
             auto_step_after_ = prev;
           } else if (ramps && load_factor_ > 0.0) {
             // The hands carried the box through this landing towards the next lift: set it
-            // down (ramp the load to 0, clock held at the landing's end) before stepping.
-            load_factor_ = std::max(0.0, load_factor_ - ramp_rate);
-            t_next = segs[prev].t_end - kLoadHoldLead;
+            // down before stepping.
+            set_down(segs[prev]);
           } else {
             auto_step_after_ = prev;
             KeepBoxClearance(box_,
