@@ -42,21 +42,35 @@ nlohmann::json FinalJson(const std::string& output) {
   }
 }
 
-MoveOutcome RunGoal(NetnsHosts& net, Processes& procs, const Env& env, bool* gateway_seen) {
+// `pivot move` run in namespace `ns` with `env` (its argv after the goal id), tried again up to
+// `attempts` times while it ends with exit 5 "no operator_gateway": the gateway was not
+// discovered within its answer timeout and nothing was sent, so a fresh client (a new
+// participant, a new connection) is safe and is what an operator would do. The socket table
+// of `ns` is kept for a failure message: whether the client's connection was up.
+MoveOutcome RunMove(NetnsHosts& net, Processes& procs, const std::string& ns, const std::string& id_prefix,
+                    const std::vector<std::string>& args, const Env& env, int attempts, bool* gateway_seen,
+                    std::string* misses) {
   MoveOutcome out;
-  // Exit 5 "no operator_gateway" means the gateway was not discovered within pivot move's 10 s
-  // (nothing was sent); the mesh may still be starting, so try again a few times.
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    out.run = RunCommand(InNs(net.Ns("op"), {"pivot", "move", "0.48", "0", "0", "--id",
-                                             "netns-ahead-" + std::to_string(attempt), "--answer-timeout", "60",
-                                             "--json"}),
-                         env, 220s);
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    std::vector<std::string> argv = {"pivot", "move", "0.48", "0", "0", "--id", id_prefix + std::to_string(attempt)};
+    argv.insert(argv.end(), args.begin(), args.end());
+    out.run = RunCommand(InNs(net.Ns(ns), argv), env, 220s);
     *gateway_seen = out.run.output.find("no operator_gateway") == std::string::npos;
     if (*gateway_seen) break;
+    if (misses != nullptr)
+      *misses += "attempt " + std::to_string(attempt) + ": " + out.run.output.substr(0, 500) + "sockets in " + ns +
+                 ":\n" + RunCommand(InNs(net.Ns(ns), {"ss", "-tan"}), {}, 10s).output;
     if (!procs.AllRunning()) break;
   }
   out.final_state = FinalJson(out.run.output);
   return out;
+}
+
+// Exit 5 "no operator_gateway" here means the gateway was not discovered within pivot move's
+// 10 s (nothing was sent); the mesh may still be starting, so try again a few times.
+MoveOutcome RunGoal(NetnsHosts& net, Processes& procs, const Env& env, bool* gateway_seen) {
+  return RunMove(net, procs, "op", "netns-ahead-", {"--answer-timeout", "60", "--json"}, env, 4, gateway_seen,
+                 nullptr);
 }
 
 class DeploymentNetnsTest : public ::testing::Test {
@@ -159,12 +173,20 @@ TEST_F(DeploymentNetnsTest, RemoteOperatorGoalOverTcpSucceeds) {
   const Env remote = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/tcp_remote_operator.xml"},
                       {"PIVOT_DOMAIN", std::to_string(domain)}};
   const long long rx_before = net.RxBytes("ds");
-  const auto r = RunCommand(InNs(net.Ns("ds"), {"pivot", "move", "0.48", "0", "0", "--id", "tcp-remote-1",
-                                                "--answer-timeout", "60", "--wait", "60", "--json"}),
-                            remote, 240s);
-  EXPECT_EQ(r.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << r.output << procs.Logs();
-  const nlohmann::json final_state = FinalJson(r.output);
-  EXPECT_EQ(final_state.value("status", ""), "SUCCEEDED") << r.output;
+  // One clean-clone CI run (of many passing in 19-33 s) never discovered the gateway over TCP
+  // in 60 s; it did not reproduce by hand, with the client started before, with or just after
+  // the gateway, idle or under load. A second client is allowed, and what the first saw is
+  // printed, so that a repeat shows whether its TCP connection was ever up.
+  bool gateway_seen = false;
+  std::string misses;
+  const MoveOutcome move = RunMove(net, procs, "ds", "tcp-remote-",
+                                   {"--answer-timeout", "60", "--wait", "60", "--json"}, remote, 2, &gateway_seen,
+                                   &misses);
+  const RunResult& r = move.run;
+  if (!misses.empty()) std::printf("the remote operator needed a second client:\n%s\n", misses.c_str());
+  EXPECT_EQ(r.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << r.output << misses << procs.Logs();
+  ASSERT_FALSE(move.final_state.is_null()) << r.output << misses;
+  EXPECT_EQ(move.final_state.value("status", ""), "SUCCEEDED") << r.output;
   EXPECT_GT(Count(r.output, "EXECUTING"), 1) << r.output;
   EXPECT_GT(net.RxBytes("ds") - rx_before, 10 * 1024) << "the remote operator's link carried the goal states";
   EXPECT_TRUE(procs.AllRunning()) << procs.Logs();

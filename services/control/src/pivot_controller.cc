@@ -53,6 +53,7 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(approach_gap, "approach_gap");
   pos(grasp_force_tolerance, "grasp_force_tolerance");
   pos(grasp_timeout, "grasp_timeout");
+  pos(grasp_trim_delay, "grasp_trim_delay");
   pos(force_loss_time, "force_loss_time");
   pos(balance_fault_time, "balance_fault_time");
   pos(release_duration, "release_duration");
@@ -554,9 +555,11 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         // The left hand closes the gap in 0.3 s, position-controlled; the right runs eq. (2).
         // Closed but not touching (the face is a few millimetres off where the estimated box
         // pose put it, as for the next plan of a goal): its trim presses on until it touches.
-        // One-sided: trimming a grasp that touches lets the first squeeze transient wind it up.
+        // Touching: only from grasp_trim_delay on (trimming during the first squeeze transient
+        // winds it up), for a box the floor holds while the left presses short of f_xd.
         const double s = MinJerk(t_phase_ / 0.3);
-        if (t_phase_ >= 0.3 && f_l < o.min_manipulation_force) TrimLeftPress(f_l);
+        if (t_phase_ >= 0.3 && (f_l < o.min_manipulation_force || t_phase_ >= o.grasp_trim_delay))
+          TrimLeftPress(f_l);
         const double left = (1.0 - s) * -o.approach_gap + s * (o.left_press_depth - left_trim_);
         if (f_r > o.min_manipulation_force && f_l > o.min_manipulation_force)
           UpdateVerticalOffset(vertical_load, 0.0);

@@ -43,6 +43,7 @@ struct Scene {
   double grasp_height = 0.62;
   double force_noise_std = 0.0;  // N per axis, seeded; averaged over 20 samples as on the robot
   std::vector<PivotStep> steps_after;  // plan items after Table 2 (replace the explicit step)
+  bool floor_holds_box = false;        // KinematicPlant::floor_holds_box
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -72,6 +73,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   EXPECT_TRUE(c.LoadPlan(box, FloorPose{box_x, 0.0, 0.0}, steps, &why)) << why;
   testing::KinematicPlant plant(m);
   plant.hand_vertical_load = hand_load;
+  plant.floor_holds_box = scene.floor_holds_box;
   ControllerOutputs out;
   RunStats r;
   int manip_n = 0;
@@ -184,6 +186,23 @@ TEST(PivotController, ReleasesOnlyOnceTheFloorCarriesTheBox) {
   EXPECT_LT(rested.t_release - rested.t_last_step, o.rest_settle_time + 0.1);
   EXPECT_GE(rested.t_release - rested.t_last_step, o.rest_settle_time);
   EXPECT_EQ(rested.release_message.find("not resting"), std::string::npos) << rested.release_message;
+}
+
+TEST(PivotController, GraspSettlesOnABoxTheSqueezeDoesNotMove) {
+  // The floor holds the box (each pad presses by its own compression): the right hand's
+  // impedance law brings its force to f_xd, but the position-controlled left hand's press depth
+  // alone gives 2500 N/m x 5 mm = 12.5 N, touching, yet 12.5 N short of f_xd. A clean-clone
+  // goal run faulted that way (left 14-17 N against 25 N for the whole grasp_timeout): the
+  // left hand's trim then ran only until it touched. It now also runs once the squeeze has had
+  // grasp_trim_delay to settle, so the grasp settles and the plan runs to its end.
+  const ControllerOptions o;
+  Scene scene;
+  scene.floor_holds_box = true;
+  const RunStats r = RunPaperScene(0.38, 0.0, true, 6000, scene);
+  EXPECT_EQ(r.final_phase, Phase::kDone) << r.final_message;
+  ASSERT_GE(r.grasp_done_t, 0.0);
+  EXPECT_LT(r.grasp_done_t, o.approach_duration + o.grasp_trim_delay + 1.5);
+  EXPECT_GT(r.min_manip_force, o.impedance.desired_force - 2.0 * o.grasp_force_tolerance);
 }
 
 TEST(PivotController, FaultsWhenTheHandsLoadIsFarOffThePlan) {

@@ -45,6 +45,10 @@ class KinematicPlant {
 
   double pad_stiffness = 2500.0;     // N/m per pad
   double hand_vertical_load = 0.0;   // N pulling each hand down while squeezed (box weight share)
+  // false: the box slides freely between the pads, which then press equally (half the summed
+  // compression each). true: floor friction holds it, so each pad presses by its own
+  // compression, as on a box resting on the floor that the squeeze does not move.
+  bool floor_holds_box = false;
   double t = 0.0;
 
   // The reference robot of the controller is taken as the true robot (perfect servos and base
@@ -72,8 +76,10 @@ class KinematicPlant {
     const double d_r = (pr - face_r).dot(n_r);   // penetration of the right pad
     const double d_l = (face_l - pl).dot(n_r);   // of the left pad (press direction -n_r)
     squeeze = std::max(0.0, 0.5 * pad_stiffness * (d_r + d_l));
-    Eigen::Vector3d F_r = -squeeze * n_r, F_l = squeeze * n_r;  // on the robot
-    if (squeeze > 0.0) {
+    const double f_r = floor_holds_box ? std::max(0.0, pad_stiffness * d_r) : squeeze;
+    const double f_l = floor_holds_box ? std::max(0.0, pad_stiffness * d_l) : squeeze;
+    Eigen::Vector3d F_r = -f_r * n_r, F_l = f_l * n_r;  // on the robot
+    if (f_r > 0.0 && f_l > 0.0) {
       F_r.z() -= hand_vertical_load;
       F_l.z() -= hand_vertical_load;
     }

@@ -58,11 +58,15 @@ struct ControllerOptions {
   // stiff position servo at the time scale of the primitives' motion (time constant ~1/(k_pad *
   // gain) = 0.5 s with 5000 N/m pads at the default), but a box that ended a primitive a few
   // millimetres off the plan no longer stays squeezed at 35 N by the left hand. In the grasp it
-  // runs only while the closed hand does not touch (below min_manipulation_force), so a face a
+  // runs while the closed hand does not touch (below min_manipulation_force), so a face a
   // little off its estimated place (the next plan of a goal starts from a measured pose) is
-  // found. 0 = off.
+  // found, and again from grasp_trim_delay after the grasp began, so a hand that touches but
+  // presses short of f_xd on a box the floor holds (the squeeze cannot slide it to even the two
+  // forces) presses on until the grasp settles. Not before: trimming during the first squeeze
+  // transient winds it up. 0 = off.
   double left_trim_gain = 8e-4;   // [m/(N s)]: time constant 1/(5000 N/m * 8e-4) = 0.25 s
   double max_left_trim = 0.01;    // [m]
+  double grasp_trim_delay = 1.0;  // [s] into the grasp; grasps settle in 0.3-0.6 s (summary.json)
   // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
   // floor are over-constrained: a fraction of a millimetre of vertical hand error lifts the box
   // off the floor or drives it into it, and the pads slip. Both hand targets therefore share a
