@@ -40,6 +40,23 @@ long long NetnsHosts::RxBytes(const std::string& host) const {
   }
 }
 
+pivot::testing::RunResult RunDiscoveringClient(const std::string& ns,
+                                               const std::function<std::vector<std::string>(int)>& argv_for,
+                                               const Env& env, std::chrono::seconds timeout,
+                                               const std::string& undiscovered, int attempts, std::string* misses) {
+  pivot::testing::RunResult r;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    r = RunCommand(InNs(ns, argv_for(attempt)), env, timeout);
+    if (r.output.find(undiscovered) == std::string::npos) break;
+    if (misses != nullptr) {
+      *misses += "attempt " + std::to_string(attempt) + " never discovered its peer:\n" + r.output.substr(0, 800) +
+                 "\nTCP sockets" + (ns.empty() ? std::string() : " in " + ns) + ":\n" +
+                 RunCommand(InNs(ns, {"ss", "-tan"}), {}, 10s).output;
+    }
+  }
+  return r;
+}
+
 std::vector<std::string> InNs(const std::string& ns, std::vector<std::string> argv) {
   if (ns.empty()) return argv;
   if (argv[0].find('/') == std::string::npos) {

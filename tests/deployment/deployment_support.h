@@ -5,6 +5,8 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -68,6 +70,20 @@ class Processes {
 
 /// argv run inside `ns` (empty: unchanged).
 std::vector<std::string> InNs(const std::string& ns, std::vector<std::string> argv);
+
+/// A client (`pivot move`, `pivot echo`) run in namespace `ns` (empty: this one), started
+/// afresh up to `attempts` times while its output contains `undiscovered`: the message it ends
+/// with when it never discovered its peer and so sent nothing, which makes a new participant
+/// (a new discovery, a new TCP connection, a new security handshake) safe to try. `argv_for`
+/// gives the argv of attempt k (e.g. a fresh goal id). Each missed attempt's output and the
+/// namespace's TCP socket table (`ss -tan`) are appended to *misses (may be null) for the
+/// failure message. In clean-clone CI runs, a fresh client on a loaded machine has now and then
+/// not discovered a running peer within 30-60 s, over TCP and over DDS Security; by hand it
+/// never did. Returns the last attempt's result.
+pivot::testing::RunResult RunDiscoveringClient(const std::string& ns,
+                                               const std::function<std::vector<std::string>(int)>& argv_for,
+                                               const Env& env, std::chrono::seconds timeout,
+                                               const std::string& undiscovered, int attempts, std::string* misses);
 
 /// Count of non-overlapping occurrences of `what` in `text`.
 int Count(const std::string& text, const std::string& what);

@@ -42,35 +42,29 @@ nlohmann::json FinalJson(const std::string& output) {
   }
 }
 
-// `pivot move` run in namespace `ns` with `env` (its argv after the goal id), tried again up to
-// `attempts` times while it ends with exit 5 "no operator_gateway": the gateway was not
-// discovered within its answer timeout and nothing was sent, so a fresh client (a new
-// participant, a new connection) is safe and is what an operator would do. The socket table
-// of `ns` is kept for a failure message: whether the client's connection was up.
-MoveOutcome RunMove(NetnsHosts& net, Processes& procs, const std::string& ns, const std::string& id_prefix,
+// `pivot move 0.48 0 0` (goal id `id_prefix` + attempt, then `args`) in namespace `ns`, tried
+// again while it ends with exit 5 "no operator_gateway" (RunDiscoveringClient).
+MoveOutcome RunMove(NetnsHosts& net, const std::string& ns, const std::string& id_prefix,
                     const std::vector<std::string>& args, const Env& env, int attempts, bool* gateway_seen,
                     std::string* misses) {
   MoveOutcome out;
-  for (int attempt = 0; attempt < attempts; ++attempt) {
-    std::vector<std::string> argv = {"pivot", "move", "0.48", "0", "0", "--id", id_prefix + std::to_string(attempt)};
-    argv.insert(argv.end(), args.begin(), args.end());
-    out.run = RunCommand(InNs(net.Ns(ns), argv), env, 220s);
-    *gateway_seen = out.run.output.find("no operator_gateway") == std::string::npos;
-    if (*gateway_seen) break;
-    if (misses != nullptr)
-      *misses += "attempt " + std::to_string(attempt) + ": " + out.run.output.substr(0, 500) + "sockets in " + ns +
-                 ":\n" + RunCommand(InNs(net.Ns(ns), {"ss", "-tan"}), {}, 10s).output;
-    if (!procs.AllRunning()) break;
-  }
+  out.run = RunDiscoveringClient(
+      net.Ns(ns),
+      [&](int attempt) {
+        std::vector<std::string> argv = {"pivot", "move", "0.48", "0", "0", "--id", id_prefix + std::to_string(attempt)};
+        argv.insert(argv.end(), args.begin(), args.end());
+        return argv;
+      },
+      env, 220s, "no operator_gateway", attempts, misses);
+  *gateway_seen = out.run.output.find("no operator_gateway") == std::string::npos;
   out.final_state = FinalJson(out.run.output);
   return out;
 }
 
 // Exit 5 "no operator_gateway" here means the gateway was not discovered within pivot move's
 // 10 s (nothing was sent); the mesh may still be starting, so try again a few times.
-MoveOutcome RunGoal(NetnsHosts& net, Processes& procs, const Env& env, bool* gateway_seen) {
-  return RunMove(net, procs, "op", "netns-ahead-", {"--answer-timeout", "60", "--json"}, env, 4, gateway_seen,
-                 nullptr);
+MoveOutcome RunGoal(NetnsHosts& net, const Env& env, bool* gateway_seen) {
+  return RunMove(net, "op", "netns-ahead-", {"--answer-timeout", "60", "--json"}, env, 4, gateway_seen, nullptr);
 }
 
 class DeploymentNetnsTest : public ::testing::Test {
@@ -92,7 +86,7 @@ void GoalAcrossHosts(bool require_success) {
   const long long rx_before = net.RxBytes("op");
 
   bool gateway_seen = false;
-  const MoveOutcome move = RunGoal(net, procs, env, &gateway_seen);
+  const MoveOutcome move = RunGoal(net, env, &gateway_seen);
   const std::string& out = move.run.output;
   std::printf("pivot move exit %d; final state %s\n", move.run.exit_code,
               move.final_state.is_null() ? "(none)" : move.final_state.dump().c_str());
@@ -133,10 +127,14 @@ void StateReachesOtherHost(const std::string& prefix, int domain, const std::str
   procs.Start("hrp2_gateway", net.Ns(host), {"hrp2_gateway", "--domain", d, "--mode", "realtime"},
               {{"PIVOT_PROFILE", host_profile}});
   const long long rx_before = net.RxBytes(client);
-  const auto echo = RunCommand(InNs(net.Ns(client), {"pivot", "echo", "pivot/robot/state", "--count", "20",
-                                                     "--discovery-timeout", "30"}),
-                               {{"PIVOT_PROFILE", client_profile}, {"PIVOT_DOMAIN", d}}, 90s);
-  EXPECT_EQ(echo.exit_code, 0) << echo.output.substr(0, 3000) << procs.Logs();
+  std::string misses;
+  const auto echo = RunDiscoveringClient(
+      net.Ns(client),
+      [](int) { return std::vector<std::string>{"pivot", "echo", "pivot/robot/state", "--count", "20",
+                                                "--discovery-timeout", "30"}; },
+      {{"PIVOT_PROFILE", client_profile}, {"PIVOT_DOMAIN", d}}, 90s, "no writer of", 2, &misses);
+  if (!misses.empty()) std::printf("the client needed a second start:\n%s\n", misses.c_str());
+  EXPECT_EQ(echo.exit_code, 0) << echo.output.substr(0, 3000) << misses << procs.Logs();
   EXPECT_GT(net.RxBytes(client) - rx_before, 20 * 1000) << "the state did not come over the link";
   EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
 }
@@ -173,13 +171,13 @@ TEST_F(DeploymentNetnsTest, RemoteOperatorGoalOverTcpSucceeds) {
   const Env remote = {{"PIVOT_PROFILE", DeployDir() + "/profiles/discovery/tcp_remote_operator.xml"},
                       {"PIVOT_DOMAIN", std::to_string(domain)}};
   const long long rx_before = net.RxBytes("ds");
-  // One clean-clone CI run (of many passing in 19-33 s) never discovered the gateway over TCP
-  // in 60 s; it did not reproduce by hand, with the client started before, with or just after
-  // the gateway, idle or under load. A second client is allowed, and what the first saw is
-  // printed, so that a repeat shows whether its TCP connection was ever up.
+  // Clean-clone CI runs (of many passing in 19-33 s) twice had a TCP client never discover its
+  // server (here and in RemoteOperatorOverTcp); by hand it did not happen, with the client
+  // started before, with or just after the gateway, alone, under load or beside the other
+  // deployment tests. A second client is allowed, and what the first saw is printed.
   bool gateway_seen = false;
   std::string misses;
-  const MoveOutcome move = RunMove(net, procs, "ds", "tcp-remote-",
+  const MoveOutcome move = RunMove(net, "ds", "tcp-remote-",
                                    {"--answer-timeout", "60", "--wait", "60", "--json"}, remote, 2, &gateway_seen,
                                    &misses);
   const RunResult& r = move.run;

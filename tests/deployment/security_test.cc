@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <set>
 
@@ -94,10 +95,20 @@ TEST_F(SecureMesh, AuthenticatedOperatorGoalSucceedsAndItsCancelIsObeyed) {
   // Not one of procs_ (the mesh's services, which must keep running): it is meant to end.
   // --wait: the PKI-DH handshakes of four secure participants can take longer than the
   // default 10 s of discovery on a loaded machine.
-  const auto done = RunCommand({"pivot", "move", "0.48", "0", "0", "--id", "sec-operator-1", "--answer-timeout", "60",
-                                "--wait", "60"},
-                               Role("operator"), 300s);
-  ASSERT_NE(done.output.find("ACCEPTED"), std::string::npos) << done.output << procs_->Logs();
+  // A second pivot move (a new handshake) if the first never authenticated with the gateway
+  // within 60 s (a clean-clone CI run, the gateway had heard the controller): see
+  // RunDiscoveringClient.
+  std::string misses;
+  const auto done = RunDiscoveringClient(
+      "",
+      [](int attempt) {
+        return std::vector<std::string>{"pivot", "move", "0.48", "0", "0", "--id",
+                                        "sec-operator-1." + std::to_string(attempt), "--answer-timeout", "60",
+                                        "--wait", "60"};
+      },
+      Role("operator"), 300s, "no operator_gateway", 2, &misses);
+  if (!misses.empty()) std::printf("the operator needed a second pivot move:\n%s\n", misses.c_str());
+  ASSERT_NE(done.output.find("ACCEPTED"), std::string::npos) << done.output << misses << procs_->Logs();
   EXPECT_NE(done.output.find("EXECUTING"), std::string::npos) << done.output;
   EXPECT_EQ(done.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << done.output << procs_->Logs();
   EXPECT_NE(done.output.find("SUCCEEDED"), std::string::npos) << done.output;
@@ -119,7 +130,9 @@ TEST_F(SecureMesh, AuthenticatedOperatorGoalSucceedsAndItsCancelIsObeyed) {
   EXPECT_TRUE(WIFEXITED(*status));
   EXPECT_EQ(WEXITSTATUS(*status), 4) << "expected CANCELED (exit 4)\n" << move.Output();
   const std::string gateway = procs_->Log("operator_gateway");
-  EXPECT_NE(gateway.find("goal 'sec-operator-1' SUCCEEDED"), std::string::npos) << gateway;
+  EXPECT_TRUE(gateway.find("goal 'sec-operator-1.0' SUCCEEDED") != std::string::npos ||
+              gateway.find("goal 'sec-operator-1.1' SUCCEEDED") != std::string::npos)
+      << gateway;
   EXPECT_NE(gateway.find("goal 'sec-operator-2' CANCELED"), std::string::npos) << gateway;
   EXPECT_TRUE(procs_->AllRunning()) << procs_->Logs();
 }
