@@ -77,9 +77,9 @@ std::vector<std::string> InNs(const std::string& ns, std::vector<std::string> ar
 /// (a new discovery, a new TCP connection, a new security handshake) safe to try. `argv_for`
 /// gives the argv of attempt k (e.g. a fresh goal id). Each missed attempt's output and the
 /// namespace's TCP socket table (`ss -tan`) are appended to *misses (may be null) for the
-/// failure message. In clean-clone CI runs, a fresh client on a loaded machine has now and then
-/// not discovered a running peer within 30-60 s, over TCP and over DDS Security; by hand it
-/// never did. Returns the last attempt's result.
+/// failure message. About one TCP-only client start in ten never discovers its peer (Fast DDS
+/// 2.9, docs/deployment.md §3); a DDS Security client has once not authenticated with the
+/// running gateway within 60 s in a clean-clone CI run. Returns the last attempt's result.
 pivot::testing::RunResult RunDiscoveringClient(const std::string& ns,
                                                const std::function<std::vector<std::string>(int)>& argv_for,
                                                const Env& env, std::chrono::seconds timeout,

@@ -274,6 +274,7 @@ void Executive::OnCancel(const std::string& goal_id, double, Actions* out) {
 
 void Executive::OnPlanResult(const PlanAnswer& answer, double wall_s, Actions* out) {
   if (answer.plan_id != plan_id_ || plan_id_.empty()) return;
+  have_answer_ = true;
   if (state_ != State::kAwaitResult) {
     // Our plan was accepted after its goal ended (cancel/preempt while it travelled): the swap
     // would un-hold the controller, so hold again.
@@ -420,12 +421,15 @@ void Executive::OnWallTick(double wall_s, Actions* out) {
   if (CheckRobotSilence(wall_s, out)) return;
   switch (state_) {
     case State::kAwaitResult:
-      if (const double limit = have_status_ ? options_.plan_answer_timeout_wall_s
+      if (const double limit = have_answer_ ? options_.plan_answer_timeout_wall_s
                                             : options_.first_answer_timeout_wall_s;
           wall_s - state_wall_ > limit) {
-        Abort(have_status_ ? Fmt("the controller did not answer the plan within %g s", limit)
-                           : Fmt("no controller status in %g s: the plan went unanswered (is "
-                                 "pivot_control running on this domain?)", limit),
+        Abort(have_answer_   ? Fmt("the controller did not answer the plan within %g s", limit)
+              : have_status_ ? Fmt("the controller (its status heard) did not answer the first plan within "
+                                   "%g s: has its plan reader matched this gateway (discovery)?",
+                                   limit)
+                             : Fmt("no controller status in %g s: the plan went unanswered (is "
+                                   "pivot_control running on this domain?)", limit),
               true, out);
         return;
       }

@@ -378,6 +378,49 @@ TEST(Executive, FirstPlanWaitsForAControllerNotHeardFromYet) {
   }
 }
 
+// The controller's status is heard, but its plan reader has not matched the gateway's plan
+// writer yet (discovery matches each endpoint pair on its own): the first plan waits
+// first_answer_timeout_wall_s; once the controller has answered a plan, the 3 s apply.
+TEST(Executive, FirstPlanWaitsForAHeardControllerThatHasNotAnsweredYet) {
+  // Controller status (and robot state) every 50 ms of wall time for `seconds`.
+  auto statuses = [](FakeMesh& m, double seconds, Phase phase, const std::string& plan) {
+    for (int i = 0; i < static_cast<int>(seconds / 0.05); ++i) {
+      m.wall_ += 0.048;
+      m.Status(phase, plan);
+    }
+  };
+  {
+    FakeMesh m;
+    m.Status(Phase::kIdle, "");
+    m.Goal("heard-not-matched", 0.88, 0.0, 0.0);
+    ASSERT_EQ(m.plans().size(), 1u);
+    statuses(m, 5.0, Phase::kIdle, "");  // past plan_answer_timeout_wall_s (3 s), no answer
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    // Answered and run: the next cycle's plan that goes unanswered is ABORTED after the 3 s.
+    const std::string first = m.plans().back().plan_id;
+    ASSERT_TRUE(m.RunLatestPlan());
+    ASSERT_EQ(m.plans().size(), 2u);
+    statuses(m, 2.5, Phase::kDone, first);
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    statuses(m, 1.0, Phase::kDone, first);
+    ASSERT_FALSE(m.exec().tracker().active());
+    EXPECT_NE(m.updates().back().reason.find("did not answer the plan within 3 s"), std::string::npos)
+        << m.updates().back().reason;
+  }
+  {
+    FakeMesh m;
+    m.Status(Phase::kIdle, "");
+    m.Goal("never-answered", 0.48, 0.0, 0.0);
+    statuses(m, 29.0, Phase::kIdle, "");
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    statuses(m, 2.0, Phase::kIdle, "");
+    ASSERT_FALSE(m.exec().tracker().active());
+    EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+    EXPECT_NE(m.updates().back().reason.find("did not answer the first plan within 30 s"), std::string::npos)
+        << m.updates().back().reason;
+  }
+}
+
 TEST(Executive, RejectsBadOptions) {
   auto o = FakeMesh::Options();
   o.executing_period_s = 1.0;

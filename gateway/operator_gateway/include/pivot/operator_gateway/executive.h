@@ -99,9 +99,12 @@ struct ExecutiveOptions {
   double status_silence_wall_s = 2.0;
   // No plan result within this wall time after a plan was sent: ABORTED [s].
   double plan_answer_timeout_wall_s = 3.0;
-  // ... unless the controller has never been heard from (no status yet: a mesh that has just
-  // started, whose discovery, or DDS Security handshakes, are not done). The plan topic is
-  // latched, so the controller gets the plan when it matches; the wait is this long [s].
+  // ... unless the controller has never answered a plan of this gateway (no status yet, or a
+  // status but no plan result: a mesh that has just started, whose discovery, or DDS Security
+  // handshakes, are not done; discovery matches each endpoint pair on its own, so the
+  // controller's status can reach the gateway seconds before its plan reader has matched the
+  // gateway's plan writer, as in a clean-clone CI run through a Discovery Server). The plan
+  // topic is latched, so the controller gets the plan when it matches; the wait is this long [s].
   double first_answer_timeout_wall_s = 30.0;
   // No IDLE after COMMAND_RESET within this wall time: ABORTED [s].
   double reset_timeout_wall_s = 5.0;
@@ -188,6 +191,7 @@ class Executive {
 
   // Latest controller status and robot state.
   bool have_status_ = false;
+  bool have_answer_ = false;  // the controller has answered (accepted or refused) a plan
   ControlSnapshot status_;
   double status_wall_ = 0.0;
   double robot_stamp_ = 0.0;
