@@ -326,6 +326,16 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         PlanCycle(wall_s, out);
       break;
     case State::kAwaitResult:
+      // The controller runs only plans it accepted, so its status naming our plan is an answer
+      // too: plan results are events (volatile), and one written before the gateway's reader
+      // had matched the controller's writer is never delivered (a clean-clone CI run through a
+      // Discovery Server: the box moved under the plan while the gateway waited for its answer).
+      // The cycle keeps the gateway's own rigid-body prediction.
+      if (s.plan_id == plan_id_ && !plan_id_.empty() && Running(s.phase)) {
+        have_answer_ = true;
+        state_ = State::kRunning;
+        state_wall_ = wall_s;
+      }
       break;
     case State::kRunning:
       if (s.plan_id != plan_id_) break;

@@ -380,8 +380,9 @@ TEST(Executive, FirstPlanWaitsForAControllerNotHeardFromYet) {
 
 // The controller's status is heard, but its plan reader has not matched the gateway's plan
 // writer yet (discovery matches each endpoint pair on its own): the first plan waits
-// first_answer_timeout_wall_s; once the controller has answered a plan, the 3 s apply.
-TEST(Executive, FirstPlanWaitsForAHeardControllerThatHasNotAnsweredYet) {
+// first_answer_timeout_wall_s; once the controller has answered a plan, the 3 s apply. A status
+// showing the controller running the plan answers it too (the result itself may be lost).
+TEST(Executive, FirstPlanAnswerWaitsForDiscoveryAndARunningStatusAnswersToo) {
   // Controller status (and robot state) every 50 ms of wall time for `seconds`.
   auto statuses = [](FakeMesh& m, double seconds, Phase phase, const std::string& plan) {
     for (int i = 0; i < static_cast<int>(seconds / 0.05); ++i) {
@@ -406,6 +407,21 @@ TEST(Executive, FirstPlanWaitsForAHeardControllerThatHasNotAnsweredYet) {
     ASSERT_FALSE(m.exec().tracker().active());
     EXPECT_NE(m.updates().back().reason.find("did not answer the plan within 3 s"), std::string::npos)
         << m.updates().back().reason;
+  }
+  {
+    // The plan result is lost (an event written before the gateway's reader matched), but the
+    // controller's status shows it running our plan: that is the answer.
+    FakeMesh m;
+    m.Status(Phase::kIdle, "");
+    m.Goal("result-lost", 0.88, 0.0, 0.0);
+    ASSERT_EQ(m.plans().size(), 1u);
+    const std::string plan = m.plans().back().plan_id;
+    statuses(m, 1.0, Phase::kApproach, plan);
+    statuses(m, 3.0, Phase::kManipulate, plan);
+    ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+    for (int i = 0; i < 5; ++i) m.Status(Phase::kDone, plan);
+    EXPECT_EQ(m.plans().size(), 2u) << "the cycle did not end into the next plan";
+    EXPECT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
   }
   {
     FakeMesh m;
