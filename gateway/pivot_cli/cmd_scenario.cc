@@ -176,15 +176,17 @@ struct Progress {
   double done_stamp = -1.0;
 };
 
-// The recorder has readers for the controller's topics and data already flows through them, so
-// the plan result (a volatile event) written in answer to the plan is recorded too.
+// The recorder has readers for the controller's topics and data already flows through them, and
+// its plan-result reader has matched the controller's writer, so the plan result (a volatile
+// event) written in answer to the plan is recorded too (a clean-clone CI run of bad-plan-vertex
+// sent its plan 0.5 s into the scene and recorded no plan result: summary plan.accepted null).
 bool RecorderReady(pivot::bag::Recorder& recorder) {
   const auto topics = recorder.RecordedTopics();
   for (const char* t : {"pivot/robot/state", "pivot/sim/ground_truth", "pivot/control/status",
                         "pivot/control/plan_result"}) {
     if (std::find(topics.begin(), topics.end(), t) == topics.end()) return false;
   }
-  return recorder.counters().received.load() >= 20;
+  return recorder.MatchedWriters("pivot/control/plan_result") > 0 && recorder.counters().received.load() >= 20;
 }
 
 // One `pivot move` of a goal scene, as a child process that shares this terminal (its progress

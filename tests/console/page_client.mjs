@@ -73,6 +73,13 @@ try {
         return g && g.goal_id === id && g.status === "GOAL_CANCELED";
       }, summary.goalId, { timeout: 30000 });
     }
+    // The page renders on the next animation frame, which a loaded headless Chromium can delay
+    // past the state change just seen (a clean-clone CI run read EXECUTING right after
+    // CANCELED had arrived): read the status once the page shows the state's.
+    await page.waitForFunction(() => {
+      const g = window.pivotConsole.goal;
+      return document.getElementById("goal-status").textContent === g.status.replace("GOAL_", "");
+    }, null, { timeout: 10000 }).catch(() => {});
     summary.finalStatus = await page.textContent("#goal-status");
   } else {
     await page.screenshot({ path: screenshot, fullPage: true });

@@ -334,6 +334,14 @@ std::vector<std::string> Recorder::RecordedTopics() const {
   return out;
 }
 
+int Recorder::MatchedWriters(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(topics_mutex_);
+  // listeners_[i] is the reader of topics_[i] (Poll adds both together).
+  for (std::size_t i = 0; i < topics_.size() && i < listeners_.size(); ++i)
+    if (topics_[i].name == topic) return listeners_[i].first->MatchedWriters();
+  return 0;
+}
+
 std::vector<std::string> Recorder::Files() const {
   std::lock_guard<std::mutex> lock(topics_mutex_);
   return files_;

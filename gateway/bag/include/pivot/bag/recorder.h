@@ -83,6 +83,10 @@ class Recorder {
   const RecorderCounters& counters() const { return counters_; }
   /// Topics being recorded.
   std::vector<std::string> RecordedTopics() const;
+  /// Writers the reader of `topic` has matched (0 if it is not recorded): a volatile event
+  /// written before its writer matched the recorder's reader is never recorded. Call it from
+  /// the thread that calls Poll(), before Stop().
+  int MatchedWriters(const std::string& topic) const;
   /// Files written so far.
   std::vector<std::string> Files() const;
   /// True once max_duration_s has passed.
