@@ -133,7 +133,7 @@ void StateReachesOtherHost(const std::string& prefix, int domain, const std::str
       [](int) { return std::vector<std::string>{"pivot", "echo", "pivot/robot/state", "--count", "20",
                                                 "--discovery-timeout", "30"}; },
       {{"PIVOT_PROFILE", client_profile}, {"PIVOT_DOMAIN", d}}, 90s, "no writer of", 3, &misses);
-  if (!misses.empty()) std::printf("the client needed a second start:\n%s\n", misses.c_str());
+  if (!misses.empty()) std::printf("the client needed more than one start:\n%s\n", misses.c_str());
   EXPECT_EQ(echo.exit_code, 0) << echo.output.substr(0, 3000) << misses << procs.Logs();
   EXPECT_GT(net.RxBytes(client) - rx_before, 20 * 1000) << "the state did not come over the link";
   EXPECT_TRUE(procs.AllRunning()) << procs.Logs();
@@ -180,7 +180,7 @@ TEST_F(DeploymentNetnsTest, RemoteOperatorGoalOverTcpSucceeds) {
                                    {"--answer-timeout", "60", "--wait", "30", "--json"}, remote, 3, &gateway_seen,
                                    &misses);
   const RunResult& r = move.run;
-  if (!misses.empty()) std::printf("the remote operator needed a second client:\n%s\n", misses.c_str());
+  if (!misses.empty()) std::printf("the remote operator needed more than one client:\n%s\n", misses.c_str());
   EXPECT_EQ(r.exit_code, 0) << "expected SUCCEEDED (exit 0)\n" << r.output << misses << procs.Logs();
   ASSERT_FALSE(move.final_state.is_null()) << r.output << misses;
   EXPECT_EQ(move.final_state.value("status", ""), "SUCCEEDED") << r.output;

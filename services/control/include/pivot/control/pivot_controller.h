@@ -66,7 +66,7 @@ struct ControllerOptions {
   // transient winds it up. 0 = off.
   double left_trim_gain = 8e-4;   // [m/(N s)]: time constant 1/(5000 N/m * 8e-4) = 0.25 s
   double max_left_trim = 0.01;    // [m]
-  double grasp_trim_delay = 1.0;  // [s] into the grasp; grasps settle in 0.3-0.6 s (summary.json)
+  double grasp_trim_delay = 1.0;  // [s] into the grasp; grasps settle in 0.2-0.45 s (summary.json)
   // Vertical load regulation. Stiff position-controlled hands on a box that also touches the
   // floor are over-constrained: a fraction of a millimetre of vertical hand error lifts the box
   // off the floor or drives it into it, and the pads slip. Both hand targets therefore share a
