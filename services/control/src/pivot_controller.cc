@@ -564,8 +564,9 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         if (f_r > o.min_manipulation_force && f_l > o.min_manipulation_force)
           UpdateVerticalOffset(vertical_load, 0.0);
         BoxGrasps(trajectory_.PoseAt(0.0), impedance_.Step(f_r), left);
-        const bool ok = std::abs(f_r - o.impedance.desired_force) < o.grasp_force_tolerance &&
-                        std::abs(f_l - o.impedance.desired_force) < o.grasp_force_tolerance;
+        const bool ok =
+            std::abs(0.5 * (f_r + f_l) - o.impedance.desired_force) < o.grasp_force_tolerance &&
+            std::abs(f_r - f_l) < 2.0 * o.grasp_force_tolerance;
         settled_ = ok ? settled_ + dt : 0.0;
         if (settled_ >= o.grasp_settle_time) {
           phase_ = Phase::kManipulate;

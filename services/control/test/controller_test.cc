@@ -44,6 +44,7 @@ struct Scene {
   double force_noise_std = 0.0;  // N per axis, seeded; averaged over 20 samples as on the robot
   std::vector<PivotStep> steps_after;  // plan items after Table 2 (replace the explicit step)
   bool floor_holds_box = false;        // KinematicPlant::floor_holds_box
+  double left_pad_stiffness = 0.0;     // KinematicPlant::left_pad_stiffness
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -74,6 +75,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   testing::KinematicPlant plant(m);
   plant.hand_vertical_load = hand_load;
   plant.floor_holds_box = scene.floor_holds_box;
+  plant.left_pad_stiffness = scene.left_pad_stiffness;
   ControllerOutputs out;
   RunStats r;
   int manip_n = 0;
@@ -203,6 +205,24 @@ TEST(PivotController, GraspSettlesOnABoxTheSqueezeDoesNotMove) {
   ASSERT_GE(r.grasp_done_t, 0.0);
   EXPECT_LT(r.grasp_done_t, o.approach_duration + o.grasp_trim_delay + 1.5);
   EXPECT_GT(r.min_manip_force, o.impedance.desired_force - 2.0 * o.grasp_force_tolerance);
+}
+
+TEST(PivotController, GraspSettlesWhenTheLeftTrimEndsShortOfFxd) {
+  // A clean-clone goal run faulted with the left hand at 20-21 N and its trim at max_left_trim,
+  // the right at f_xd (25 N), for the whole grasp_timeout: the box, held by the floor, had
+  // slid towards the right hand as the left pressed. Here a soft left pad (1400 N/m) gives at
+  // most 1400 x (5 + 10) mm = 21 N. With both forces required within 3 N of f_xd it faulted;
+  // the mean (23 N) within 3 N and a 4 N difference settle, and the plan runs to its end.
+  const ControllerOptions o;
+  Scene scene;
+  scene.floor_holds_box = true;
+  scene.left_pad_stiffness = 1400.0;
+  ASSERT_LT(scene.left_pad_stiffness * (o.left_press_depth + o.max_left_trim),
+            o.impedance.desired_force - o.grasp_force_tolerance);
+  const RunStats r = RunPaperScene(0.38, 0.0, true, 6000, scene);
+  EXPECT_EQ(r.final_phase, Phase::kDone) << r.final_message;
+  ASSERT_GE(r.grasp_done_t, 0.0);
+  EXPECT_GT(r.min_manip_force, o.min_manipulation_force);
 }
 
 TEST(PivotController, FaultsWhenTheHandsLoadIsFarOffThePlan) {

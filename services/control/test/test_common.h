@@ -49,6 +49,10 @@ class KinematicPlant {
   // compression each). true: floor friction holds it, so each pad presses by its own
   // compression, as on a box resting on the floor that the squeeze does not move.
   bool floor_holds_box = false;
+  // Stiffness of the left pad when the floor holds the box, N/m; 0: pad_stiffness. A softer one
+  // stands for a box that slides away from the left hand as it presses (its trim then ends at
+  // max_left_trim with the force short of f_xd).
+  double left_pad_stiffness = 0.0;
   double t = 0.0;
 
   // The reference robot of the controller is taken as the true robot (perfect servos and base
@@ -77,7 +81,8 @@ class KinematicPlant {
     const double d_l = (face_l - pl).dot(n_r);   // of the left pad (press direction -n_r)
     squeeze = std::max(0.0, 0.5 * pad_stiffness * (d_r + d_l));
     const double f_r = floor_holds_box ? std::max(0.0, pad_stiffness * d_r) : squeeze;
-    const double f_l = floor_holds_box ? std::max(0.0, pad_stiffness * d_l) : squeeze;
+    const double k_l = left_pad_stiffness > 0.0 ? left_pad_stiffness : pad_stiffness;
+    const double f_l = floor_holds_box ? std::max(0.0, k_l * d_l) : squeeze;
     Eigen::Vector3d F_r = -f_r * n_r, F_l = f_l * n_r;  // on the robot
     if (f_r > 0.0 && f_l > 0.0) {
       F_r.z() -= hand_vertical_load;

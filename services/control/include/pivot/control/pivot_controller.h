@@ -95,7 +95,12 @@ struct ControllerOptions {
   double load_ramp_duration = 0.0;    // [s]
   double max_vertical_offset = 0.03;  // |offset| bound [m]
   double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
-  double grasp_force_tolerance = 3.0;  // |f - f_xd| for the grasp to count as settled [N]
+  // The grasp counts as settled when the mean of the two hand forces is within this of f_xd
+  // and they differ by less than twice it (so both within it settles, as does 20 N and 24 N
+  // about 25 N: a box the floor holds, pushed towards the right hand until the left trim
+  // reached max_left_trim, faulted a clean-clone goal run with the left at 20-21 N, the right
+  // at f_xd, for the whole grasp_timeout) [N]
+  double grasp_force_tolerance = 3.0;
   double grasp_settle_time = 0.1;      // settled this long before manipulating [s]
   double grasp_timeout = 6.0;          // [s] after the approach, else fault (3 s faulted
                                        // later cycles of goals whose pads took longer to find
