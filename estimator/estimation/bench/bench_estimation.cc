@@ -74,8 +74,9 @@ void BM_Update(benchmark::State& state) {
   state.counters["window"] = window;
   state.counters["iters_mean"] = last_iters / static_cast<double>(total.size());
 }
-// Args: decimation, covariance every N updates (0 = off). decimation 4: 100-sample window (the
-// default, with N = 5); decimation 1: 400 samples (2 s at 5 ms, the figure).
+// Args: decimation, covariance every N updates (0 = off). The 2 s window always holds 400
+// samples (the figure); decimation 4 (the default, with N = 5) puts them in the problem
+// as ~100 group means, decimation 1 as 400 residual sets of their own.
 BENCHMARK(BM_Update)->Args({4, 5})->Args({4, 1})->Args({4, 0})->Args({2, 5})->Args({1, 5})->Args({1, 0})
     ->Unit(benchmark::kMillisecond)->Iterations(300);
 

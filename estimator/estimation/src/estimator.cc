@@ -219,6 +219,7 @@ void Estimator::Reset() {
   have_last_t_ = false;
   accepted_ = 0;
   kept_ = 0;
+  group_.Clear();
   rejected_ = 0;
   data_blocks_ = 0;
   marginalized_ = 0;
@@ -378,7 +379,54 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
   have_last_t_ = true;
   last_t_ = s.t;
   ++accepted_;
-  if ((accepted_ - 1) % options_.decimation != 0) return true;
+  // A group holds consecutive samples of one contact state: a phase or vertex change closes
+  // the one open so far (a shorter group) before this sample starts the next.
+  if (group_.count > 0 && (s.phase != group_.first.phase || s.vertex != group_.first.vertex)) {
+    AddToWindow(group_.Mean());
+    group_.Clear();
+  }
+  group_.Add(s);
+  if (group_.count >= options_.decimation) {
+    AddToWindow(group_.Mean());
+    group_.Clear();
+  }
+  return true;
+}
+
+void Estimator::SampleGroup::Add(const Sample& s) {
+  if (count == 0) first = s;
+  ++count;
+  t_sum += s.t;
+  for (int h = 0; h < 2; ++h) {
+    const HandMeasurement& m = s.hand[h];
+    position_sum[h] += m.position;
+    force_sum[h] += m.force;
+    torque_sum[h] += m.torque;
+    // q and -q are the same rotation: sum them on the first sample's side.
+    const Eigen::Vector4d q = m.orientation.coeffs();
+    const Eigen::Vector4d q0 = first.hand[h].orientation.coeffs();
+    quaternion_sum[h] += q.dot(q0) < 0.0 ? Eigen::Vector4d(-q) : q;
+  }
+}
+
+Sample Estimator::SampleGroup::Mean() const {
+  Sample m = first;
+  const double n = static_cast<double>(count);
+  m.t = t_sum / n;
+  for (int h = 0; h < 2; ++h) {
+    m.hand[h].position = position_sum[h] / n;
+    m.hand[h].force = force_sum[h] / n;
+    m.hand[h].torque = torque_sum[h] / n;
+    // The normalised sum: the chordal mean, which for rotations a few mrad apart (20 ms of a
+    // pivot) is the mean rotation to well below the sensors' noise.
+    m.hand[h].orientation.coeffs() = quaternion_sum[h].normalized();
+  }
+  return m;
+}
+
+void Estimator::SampleGroup::Clear() { *this = SampleGroup(); }
+
+void Estimator::AddToWindow(const Sample& s) {
   ++kept_;
 
   const HandData right = MakeHandData(model_, kRight, s.hand[kRight]);
@@ -464,7 +512,6 @@ bool Estimator::AddSample(const Sample& s, std::string* why) {
   window_.push_back(std::move(ws));
 
   while (!window_.empty() && window_.front()->t < s.t - options_.window_duration_s) DropOldest();
-  return true;
 }
 
 // ---- window sliding and marginalisation -----------------------------------------------------

@@ -288,6 +288,33 @@ TEST(EstimationEstimator, WindowSlidesAndMarginalisationKeepsInformation) {
   EXPECT_LE(a.window_end_t - a.window_start_t, o.window_duration_s + 1e-9);
 }
 
+// Consecutive samples of one contact state are averaged in groups of `decimation`; a change of
+// phase closes the open group early, so no group mixes a resting box with a pivoting one.
+TEST(EstimationEstimator, SamplesAreAveragedInGroupsOfOneContactState) {
+  synthetic::Config cfg;
+  const std::vector<Sample> base = synthetic::Generate(cfg);
+  EstimatorOptions o = TestOptions();
+  ASSERT_EQ(o.decimation, 4);
+  Estimator est(cfg.model, o);
+  // 7 resting samples (a full group, then 3), then 5 inclined on a labelled vertex (a full
+  // group and one left open).
+  for (int k = 0; k < 12; ++k) {
+    Sample s = base[static_cast<size_t>(k)];
+    s.t = 0.005 * k;
+    s.phase = k < 7 ? Phase::kResting : Phase::kInclined;
+    if (k >= 7) s.vertex = Vertex::kNearRight;
+    std::string why;
+    ASSERT_TRUE(est.AddSample(s, &why)) << why;
+  }
+  EXPECT_EQ(est.window_samples(), 3);
+  const EstimateSummary sum = est.Update();
+  // Window samples carry their group's mean time: (0 + 5 + 10 + 15) / 4 ms first, the inclined
+  // group (35 ... 50 ms) last.
+  EXPECT_NEAR(sum.window_start_t, 0.0075, 1e-12);
+  EXPECT_NEAR(sum.window_end_t, 0.0425, 1e-12);
+  EXPECT_EQ(sum.window_samples, 3);
+}
+
 // Three Table 2 cycles back to back (36 s, ~1800 samples folded into the marginal prior): the
 // estimate stays accurate and the std keeps shrinking instead of the prior turning inconsistent.
 TEST(EstimationEstimator, LongRunStaysAccurate) {

@@ -232,7 +232,7 @@ int main(int argc, char** argv) {
   AddCommonOptions(app, &common);
   app.add_option("--window", po.estimator.window_duration_s, "sliding window, seconds of sample time (default 2)");
   app.add_option("--update-every", po.update_every, "steps (5 ms samples) between estimator updates (default 20 = 10 Hz)");
-  app.add_option("--decimation", po.estimator.decimation, "keep every N-th accepted sample in the window (default 4)");
+  app.add_option("--decimation", po.estimator.decimation, "average each N consecutive samples (of one contact state) into one window sample (default 4)");
   app.add_option("--min-grasp-force", po.adapter.min_grasp_force_n,
                  "PHASE_GRASP samples count once both normal forces exceed this, N (default 10)");
   bool no_inertia = false;

@@ -7,8 +7,11 @@
 //   for each 5 ms sample:  est.AddSample(s, &why);     // cheap; rejects bad samples
 //   at >= 10 Hz:           EstimateSummary sum = est.Update();
 //
-// Window: samples are decimated (every `decimation`-th accepted sample is kept) and kept for
-// `window_duration_s` of sample time. One ceres::Problem lives for the estimator's lifetime:
+// Window: each `decimation` consecutive accepted samples of one contact state (phase and
+// vertex) are averaged into one window sample (a state change closes a group early), and window
+// samples are kept for `window_duration_s` of sample time. Averaging rather than dropping keeps
+// every sample's information (the noise of a group of 4 falls by 2) at a quarter of the
+// residual blocks: a 2 s window of the 200 Hz stream is 400 samples in about 100 groups. One ceres::Problem lives for the estimator's lifetime:
 // residual blocks are added as samples arrive and removed as they leave. With
 // `marginalize = true` (default) a sample leaving the window is not forgotten: its residuals
 // are linearised at the current estimate and folded into one Gaussian prior on the unknowns
@@ -37,7 +40,8 @@ struct EstimatorOptions {
   // ---- window ----
   // Sample time kept in the window, seconds. Default 2 s.
   double window_duration_s = 2.0;
-  // Keep every N-th accepted sample. Default 4 (5 ms samples -> 20 ms, 100 samples per 2 s).
+  // Average each N consecutive accepted samples (of one contact state) into one window sample.
+  // Default 4 (5 ms samples -> 20 ms groups, 100 per 2 s). 1: one residual set per sample.
   int decimation = 4;
   // Add the rigid-grasp consistency residual on every N-th kept sample (the hands' relative
   // pose says the same thing in every sample). Default 5.
@@ -154,10 +158,10 @@ class Estimator {
   Estimator(const Estimator&) = delete;
   Estimator& operator=(const Estimator&) = delete;
 
-  // Validates and (after decimation) adds a sample to the window, sliding it. Returns false and
-  // says why (non-finite value, non-increasing time, force/torque spike, bad quaternion, pivot
-  // phase without an inferable vertex) if rejected; a rejected sample changes nothing. A sample
-  // skipped by decimation returns true.
+  // Validates a sample and adds it to the open group; a full group (or one closed by a change
+  // of phase or vertex) joins the window as its mean, sliding the window. Returns false and
+  // says why (non-finite value, non-increasing time, force/torque spike, bad quaternion, unknown
+  // phase) if rejected; a rejected sample changes nothing.
   bool AddSample(const Sample& sample, std::string* why = nullptr);
 
   // Solves the window problem (warm start), then the covariance and excitation.
@@ -180,7 +184,22 @@ class Estimator {
     ceres::CostFunction* cost = nullptr;  // owned by the Problem
     std::vector<double*> params;
   };
+  // Running sums of the samples of one group (see the class comment).
+  struct SampleGroup {
+    int count = 0;
+    Sample first;  // phase, vertex, and the side of the quaternion sums
+    double t_sum = 0.0;
+    std::array<Eigen::Vector3d, 2> position_sum = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    std::array<Eigen::Vector3d, 2> force_sum = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    std::array<Eigen::Vector3d, 2> torque_sum = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    std::array<Eigen::Vector4d, 2> quaternion_sum = {Eigen::Vector4d::Zero(), Eigen::Vector4d::Zero()};
+    void Add(const Sample& s);
+    Sample Mean() const;
+    void Clear();
+  };
   void BuildProblem();
+  // Adds one (averaged) window sample's residual blocks and slides the window.
+  void AddToWindow(const Sample& s);
   void AddBlock(WindowSample* ws, ceres::CostFunction* cost, std::vector<double*> params);
   void DropOldest();
   void Marginalize(const WindowSample& ws);
@@ -215,6 +234,7 @@ class Estimator {
   double last_t_ = 0.0;
   long accepted_ = 0;
   long kept_ = 0;
+  SampleGroup group_;
   int rejected_ = 0;
   int data_blocks_ = 0;
   int marginalized_ = 0;
