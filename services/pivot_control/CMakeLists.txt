@@ -1,5 +1,5 @@
 # pivot_control: the control loop process (DDS adapter of services/control_loop).
-add_library(pivot_control_plan STATIC plan_messages.cc state_deadman.cc)
+add_library(pivot_control_plan STATIC plan_messages.cc state_deadman.cc estimate_messages.cc)
 target_include_directories(pivot_control_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pivot_control_plan PUBLIC pivot_control_loop pivot_idl)
 pivot_strict(pivot_control_plan)
@@ -12,4 +12,8 @@ pivot_strict(pivot_control_service)
 
 # The controller's own deadman on the robot state stream, with an injected clock.
 pivot_test(pivot_control_deadman_test SOURCES test/state_deadman_test.cc
+  LIBS pivot_control_plan LABELS control TIMEOUT 60)
+
+# The object estimate's conversion and its step schedule (lockstep-repeatable application).
+pivot_test(pivot_control_estimate_test SOURCES test/estimate_messages_test.cc
   LIBS pivot_control_plan LABELS control TIMEOUT 60)

@@ -45,8 +45,11 @@
 #include <mutex>
 #include <thread>
 
+#include <boost/lockfree/spsc_queue.hpp>
 #include <pivot_idl/control.h>
 #include <pivot_idl/controlPubSubTypes.h>
+#include <pivot_idl/estimator.h>
+#include <pivot_idl/estimatorPubSubTypes.h>
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
 #include <pivot_idl/safety.h>
@@ -58,6 +61,7 @@
 #include "pivot/mesh/tolerant_type.h"
 #include "pivot/robot_model/model.h"
 #include "pivot/sim/robot_msgs.h"
+#include "estimate_messages.h"
 #include "plan_messages.h"
 #include "state_deadman.h"
 
@@ -118,8 +122,10 @@ struct Outbox {
 class PivotControl : public Service {
  public:
   PivotControl(pivot::control_loop::ControlLoopOptions options,
-               pivot::pivot_control::StateDeadmanOptions deadman, std::string urdf)
-      : base_options_(std::move(options)), deadman_(deadman), urdf_(std::move(urdf)) {}
+               pivot::pivot_control::StateDeadmanOptions deadman, std::string urdf,
+               std::uint64_t estimate_delay_steps)
+      : base_options_(std::move(options)), deadman_(deadman), urdf_(std::move(urdf)),
+        estimates_(estimate_delay_steps) {}
 
   void OnConfigure(ServiceContext& context) override {
     model_ = std::make_unique<pivot::robot_model::Model>(pivot::robot_model::LoadModel(
@@ -154,6 +160,13 @@ class PivotControl : public Service {
     context.node.CreateReader<Tolerant<pivot::safety::EStopPubSubType>>(
         "pivot/safety/estop", profile::kLatched,
         [this](const pivot::safety::EStop& e, const SampleMeta&) { OnEStop(e); });
+    // Estimates go to the loop thread through a wait-free queue (the listener thread is its
+    // only producer); the loop applies each at a step fixed by the estimate (EstimateSchedule).
+    context.node.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
+        "pivot/estimator/object", profile::kStream,
+        [this](const pivot::estimator::ObjectEstimate& e, const SampleMeta&) {
+          if (!estimate_queue_.push(pivot::pivot_control::EstimateFromIdl(e))) ++estimates_overflow_;
+        });
     plan_id_.reserve(64);
     spdlog::info("robot clock {}: safe hold after {:.3f} s without robot state ({})",
                  deadman_.options().mode == pivot::pivot_control::RobotClockMode::kRealtime ? "realtime" : "lockstep",
@@ -170,6 +183,12 @@ class PivotControl : public Service {
     auto& overruns = context.counters.Get("overruns");
     auto& deadman_holds = context.counters.Get("deadman_holds");
     auto& estop_holds = context.counters.Get("estop_holds");
+    auto& estimates_applied = context.counters.Get("estimates_applied");
+    auto& estimates_late = context.counters.Get("estimates_late");
+    auto& estimates_dropped = context.counters.Get("estimates_dropped");
+    pivot::pivot_control::TimedEstimate estimate;  // the newest due one (any plan)
+    bool have_estimate = false;
+    double running_start = 0.0;  // start time of the plan loop_ runs
     pivot::sim::RobotSample sample;
     bool have_last = false;
     std::uint64_t last_step = 0;
@@ -248,6 +267,7 @@ class PivotControl : public Service {
           // plan is an explicit resume too.
           retired_ = std::move(loop_);
           loop_ = std::move(pending_);
+          running_start = pending_start_;
           loop_->Start();
           held_.store(false);
           deadman_.Clear();
@@ -255,6 +275,21 @@ class PivotControl : public Service {
         }
         safe_held_.store(deadman_.sticky() || estop_latched);
         out.held = !locked || held_.load() || deadman_.holding() || estop_latched;
+        {
+          pivot::pivot_control::TimedEstimate e;
+          while (estimate_queue_.pop(e)) estimates_.Push(e);
+          if (estimates_.Take(sample.step, &estimate)) {
+            have_estimate = true;
+            ++estimates_applied;
+          }
+          estimates_late.store(estimates_.late());
+          estimates_dropped.store(estimates_.dropped() + estimates_overflow_.load());
+        }
+        // The estimator restarts with every plan: an estimate from before this plan's start
+        // describes data of another run of the box (or another box).
+        loop_->SetObjectEstimate(have_estimate && estimate.stamp >= running_start - 1e-9
+                                     ? estimate.estimate
+                                     : pivot::control::ObjectEstimateInput{});
         if (!out.held) {
           loop_->Step(sample, &out.targets, &out.status);
           out.has_status = true;
@@ -415,12 +450,15 @@ class PivotControl : public Service {
     st->hand_error_left(out.left_hand_error);
     Put<3>(st->hand_target_right(), out.right_hand_target);
     Put<3>(st->hand_target_left(), out.left_hand_target);
-    // The box: measured through the hands while they hold it, frozen at release (the
-    // estimator's grasp offsets are not fed back yet); the plan's pose when there is none.
+    // The box: measured through the hands while they hold it (with the estimator's grasp
+    // offsets once in use), frozen at release; the plan's pose when there is none.
     Put<3>(st->box_planned_position(), out.box_planned.translation);
     PutQuat(st->box_planned_orientation(), Eigen::Quaterniond(out.box_planned.rotation));
     const auto& box = out.box_measured_valid ? out.box_measured : out.box_planned;
     st->box_estimate_valid(out.box_measured_valid);
+    st->estimate_mass_used(out.estimate_mass_used);
+    st->estimate_grasp_used(out.estimate_grasp_used);
+    st->box_mass_used(out.box_mass_used);
     Put<3>(st->box_position(), box.translation);
     PutQuat(st->box_orientation(), Eigen::Quaterniond(box.rotation));
     st->control_step_us(s.step_time_us);
@@ -612,6 +650,11 @@ class PivotControl : public Service {
   bool outbox_fresh_ = false;
   bool publisher_stop_ = false;
 
+  // Listener thread -> loop thread; the loop thread alone touches estimates_.
+  boost::lockfree::spsc_queue<pivot::pivot_control::TimedEstimate, boost::lockfree::capacity<64>> estimate_queue_;
+  std::atomic<std::uint64_t> estimates_overflow_{0};
+  pivot::pivot_control::EstimateSchedule estimates_;
+
   std::mutex plan_mutex_;  // guards loop_ replacement; the loop thread only try-locks it
   std::unique_ptr<pivot::control_loop::ControlLoop> pending_;  // accepted, waiting for its start
   double pending_start_ = 0.0;
@@ -657,6 +700,11 @@ int main(int argc, char** argv) {
   app.add_option("--impedance-damping", c.impedance.damping, "c of eq. (2), N s/m (paper 300)");
   app.add_option("--force-window", options.force_average.window, "F/T samples averaged (paper 20)");
   app.add_option("--step-trigger", c.step_trigger_distance, "D: step after the box moved this far, m (paper 0.05)");
+  std::uint64_t estimate_delay = 200;
+  app.add_option("--estimate-delay", estimate_delay,
+                 "control steps after an object estimate's newest sample at which it takes effect (200 = 1 s)");
+  app.add_flag("!--no-object-estimate", c.use_object_estimate,
+               "run on the plan's nominal box only (ignore pivot/estimator/object)");
   CLI11_PARSE(app, argc, argv);
   std::string why;
   if (!options.IsValid(&why)) {
@@ -669,6 +717,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pivot_control: %s\n", why.c_str());
     return 2;
   }
-  PivotControl service(options, deadman, urdf);
+  PivotControl service(options, deadman, urdf, estimate_delay);
   return RunService(service, common, "pivot_control");
 }

@@ -14,6 +14,7 @@ foreach(case RobotGatewayKilledMidGoalAbortsNamingTheRobot
              EStopResumeIsAnInterpolatedRecovery
              GarbageOnTheWireDoesNotCrashOrWedgeTheGateways
              OperatorDisconnectMidGoalTheGoalGoesOn
+             ObjectEstimatesAreTakenAtTheirStepOnlyWhenPlausible
              EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds
              PacketLossTwentyPercentShortGoalSucceeds)
   # (PacketLossTwentyPercentTheFirstCycleCompletes, the quick part of the last one, is for by hand.)

@@ -50,12 +50,15 @@ Watcher::Watcher(int domain, const std::string& name, Options options)
         const auto now = std::chrono::steady_clock::now();
         std::lock_guard<std::mutex> lock(mutex_);
         status_ = s;
+        if (s.estimate_mass_used() && !first_mass_use_) first_mass_use_ = s;
         if (s.hold() != ctl::HOLD_NONE) {
           ++hold_count_[static_cast<int>(s.hold())];
           first_hold_.emplace(static_cast<int>(s.hold()), HoldSeen{s, now, status_count_});
         }
         ++status_count_;
       });
+  estimate_writer_ =
+      &node_.CreateWriter<pivot::estimator::ObjectEstimatePubSubType>("pivot/estimator/object", prof::kStream);
   node_.CreateReader<pivot::estimator::ObjectEstimatePubSubType>(
       "pivot/estimator/object", prof::kStream,
       [this](const pivot::estimator::ObjectEstimate&, const pivot::mesh::SampleMeta& meta) {
@@ -196,6 +199,15 @@ ctl::ControlStatus Watcher::Status() const {
 long Watcher::StatusCount() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return status_count_;
+}
+
+void Watcher::PublishEstimate(const pivot::estimator::ObjectEstimate& e) {
+  static_cast<pivot::mesh::Writer<pivot::estimator::ObjectEstimatePubSubType>*>(estimate_writer_)->Write(e);
+}
+
+std::optional<ctl::ControlStatus> Watcher::FirstEstimateMassUse() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return first_mass_use_;
 }
 
 std::optional<Watcher::HoldSeen> Watcher::FirstHold(ctl::ControlHold kind) const {

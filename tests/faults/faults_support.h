@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <pivot_idl/control.h>
+#include <pivot_idl/estimator.h>
 #include <pivot_idl/operator_api.h>
 
 #include "pivot/mesh/node.h"
@@ -84,6 +85,10 @@ class Watcher {
   std::optional<std::array<double, 30>> CommandOf(std::uint64_t step) const;
   bool Fell() const;
   double TruthBaseZ() const;
+  // Publishes an object estimate (pivot/estimator/object) as the estimator would.
+  void PublishEstimate(const pivot::estimator::ObjectEstimate& e);
+  // The first controller status that said it runs on the estimate's mass, if any.
+  std::optional<pivot::control::ControlStatus> FirstEstimateMassUse() const;
   // Estimates (pivot/estimator/object): count and the distinct writers they came from.
   long EstimateCount() const;
   std::set<std::string> EstimateWriters() const;
@@ -117,6 +122,8 @@ class Watcher {
   std::array<long, 4> gaps_over_{};
   double truth_base_z_ = 0.0;
   long estimates_ = 0;
+  std::optional<pivot::control::ControlStatus> first_mass_use_;
+  pivot::mesh::WriterBase* estimate_writer_ = nullptr;
   std::set<std::string> estimate_writers_;
   std::string latest_estimate_writer_;
   Options options_;

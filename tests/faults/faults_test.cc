@@ -590,6 +590,55 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
 // restarts it, the new process publishes estimates again, and the goal goes on meanwhile (the
 // controller does not depend on the estimator's liveness). The goal is 0.5 m ahead (several
 // cycles) so the box is still held when the new estimator joins; it is canceled at the end.
+// 5b. The object estimate in the loop (issue 6), with the test standing in for the estimator
+// (none runs): a gross estimate (3x the plan's mass) is refused; a plausible one (3.3 kg,
+// observable, residual RMS 1 sigma, grasps not observable) takes effect at exactly its newest
+// sample's step + 200 (pivot_control --estimate-delay, EstimateSchedule), whatever the wall
+// clock did, and the mass in use moves to it at 1 kg/s; the box pose stays on the nominal grasp.
+TEST(Faults, ObjectEstimatesAreTakenAtTheirStepOnlyWhenPlausible) {
+  Mesh mesh("estimate_in_loop");
+  mesh.StartScene(kDomain, false);
+  Watcher w(kDomain);
+  ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
+  StartShortGoal(w, mesh, "with-estimates");
+  auto estimate = [&](double mass) {
+    const ctl::ControlStatus now = w.Status();
+    pivot::estimator::ObjectEstimate e;
+    e.step(now.step());
+    e.stamp(now.stamp());
+    e.valid(true);
+    e.mass(mass);
+    e.mass_std(0.02);
+    e.mass_observable(true);
+    e.residual_rms(1.0);
+    e.message("faults_test");
+    w.PublishEstimate(e);
+    return e;
+  };
+  const auto gross = estimate(9.0);
+  ASSERT_TRUE(WaitUntil([&] { return w.Status().step() > gross.step() + 300; }, 30s)) << mesh.Logs();
+  EXPECT_FALSE(w.FirstEstimateMassUse().has_value()) << "a 9 kg estimate of a 3 kg plan was used";
+  EXPECT_DOUBLE_EQ(w.Status().box_mass_used(), 3.0);
+  const auto good = estimate(3.3);
+  ASSERT_TRUE(WaitUntil([&] { return w.FirstEstimateMassUse().has_value(); }, 30s))
+      << "the 3.3 kg estimate was never used; " << mesh.Logs();
+  const ctl::ControlStatus first = *w.FirstEstimateMassUse();
+  EXPECT_EQ(first.step(), good.step() + 200);
+  EXPECT_FALSE(first.estimate_grasp_used());
+  ASSERT_TRUE(WaitUntil([&] { return w.Status().step() > first.step() + 100; }, 30s)) << mesh.Logs();
+  const ctl::ControlStatus later = w.Status();
+  EXPECT_TRUE(later.estimate_mass_used()) << later.message();
+  EXPECT_NEAR(later.box_mass_used(), 3.3, 1e-9);
+  EXPECT_EQ(later.phase() == ctl::PHASE_FAULT, false) << later.message();
+  w.Cancel("with-estimates");
+  EXPECT_TRUE(w.WaitFor("with-estimates", api::GOAL_CANCELED, 10s)) << mesh.Logs();
+  EXPECT_FALSE(w.Fell());
+  std::printf("estimate in the loop: 9 kg refused; 3.3 kg of step %llu used from step %llu, mass in use %.3f kg "
+              "at step %llu\n",
+              static_cast<unsigned long long>(good.step()), static_cast<unsigned long long>(first.step()),
+              later.box_mass_used(), static_cast<unsigned long long>(later.step()));
+}
+
 TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
   if (access((pivot::testing::BinDir() + "/pivot_estimator").c_str(), X_OK) != 0) GTEST_SKIP() << "no pivot_estimator";
   const std::string dir = pivot::testing::MakeTempDir("pivot_faults_estimator");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -79,6 +80,11 @@ bool ControllerOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(left_trim_gain) && left_trim_gain >= 0.0))
     err << "ControllerOptions.left_trim_gain must be >= 0; ";
   pos(max_left_trim, "max_left_trim");
+  pos(estimate_max_residual_rms, "estimate_max_residual_rms");
+  pos(estimate_max_mass_ratio, "estimate_max_mass_ratio");
+  pos(estimate_max_grasp_shift, "estimate_max_grasp_shift");
+  pos(estimate_max_grasp_rotation, "estimate_max_grasp_rotation");
+  pos(estimate_mass_rate, "estimate_mass_rate");
   pos(max_vertical_rate, "max_vertical_rate");
   if (!(std::isfinite(vertical_load_share) && vertical_load_share >= 0.0 && vertical_load_share <= 1.0))
     err << "ControllerOptions.vertical_load_share must be in [0, 1]; ";
@@ -125,6 +131,9 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
   // the left hand.
   hand_r_box_ << 0, 1, 0, 0, 0, 1, 1, 0, 0;
   hand_l_box_ << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  hand_box_used_[0] = hand_r_box_;
+  hand_box_used_[1] = hand_l_box_;
+  mass_used_ = options_.box_mass;
   approach_r0_ = approach_l0_ = release_r0_ = release_l0_ = Eigen::Isometry3d::Identity();
   // Preallocated support polygon state.
   support_.Clear();
@@ -251,6 +260,11 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
   step_goal_ = std::move(step_goal);
   grasp_r_box_ = box.GraspPoint(true, options_.grasp_height);
   grasp_l_box_ = box.GraspPoint(false, options_.grasp_height);
+  grasp_used_[0] = grasp_r_box_;
+  grasp_used_[1] = grasp_l_box_;
+  hand_box_used_[0] = hand_r_box_;
+  hand_box_used_[1] = hand_l_box_;
+  worst_estimate_rms_ = 0.0;
   has_plan_ = true;
   if (why != nullptr) why->clear();
   return true;
@@ -331,8 +345,48 @@ double PivotController::DesiredVerticalLoad(double t) const {
   if (r_c < 1e-6) return 0.0;
   const double r_g = (grasp - seg.pivot_world).head<2>().dot(to_com / r_c);
   if (r_g < 1e-3) return 0.0;
-  const double weight = options_.box_mass * options_.gravity;
+  const double weight = mass_used_ * options_.gravity;
   return on_vertex * options_.vertical_load_share * std::clamp(weight * r_c / r_g, 0.0, weight);
+}
+
+void PivotController::ApplyObjectEstimate(const ObjectEstimateInput& e, double dt) {
+  const ControllerOptions& o = options_;
+  if (e.valid) {
+    worst_estimate_rms_ = std::isfinite(e.residual_rms)
+        ? std::max(worst_estimate_rms_, e.residual_rms)
+        : std::numeric_limits<double>::infinity();
+  }
+  const bool fits = o.use_object_estimate && e.valid &&
+                    worst_estimate_rms_ <= o.estimate_max_residual_rms;
+  estimate_mass_used_ = fits && e.mass_observable && std::isfinite(e.mass) &&
+                        std::abs(e.mass / o.box_mass - 1.0) <= o.estimate_max_mass_ratio;
+  const double target = estimate_mass_used_ ? e.mass : o.box_mass;
+  const double step = o.estimate_mass_rate * dt;
+  mass_used_ = std::clamp(target, mass_used_ - step, mass_used_ + step);
+  // Both hands or neither: the box pose comes from the pair.
+  bool grasp_ok = fits;
+  for (int h = 0; h < 2 && grasp_ok; ++h) {
+    grasp_ok = e.grasp_observable[h] && e.grasp_position[h].allFinite() &&
+               e.grasp_rotation[h].allFinite() &&
+               e.grasp_position[h].norm() <= o.estimate_max_grasp_shift &&
+               e.grasp_rotation[h].norm() <= o.estimate_max_grasp_rotation;
+  }
+  estimate_grasp_used_ = grasp_ok;
+  const Eigen::Vector3d nominal[2] = {grasp_r_box_, grasp_l_box_};
+  const Eigen::Matrix3d hand_box[2] = {hand_r_box_, hand_l_box_};
+  for (int h = 0; h < 2; ++h) {
+    if (!grasp_ok) {
+      grasp_used_[h] = nominal[h];
+      hand_box_used_[h] = hand_box[h];
+      continue;
+    }
+    grasp_used_[h] = nominal[h] + e.grasp_position[h];
+    const double angle = e.grasp_rotation[h].norm();
+    // R_BH = R_BG Exp(rotation), the estimator's convention.
+    hand_box_used_[h] = angle > 1e-12
+        ? Eigen::Matrix3d(hand_box[h] * Eigen::AngleAxisd(angle, e.grasp_rotation[h] / angle))
+        : hand_box[h];
+  }
 }
 
 void PivotController::TrimLeftPress(double f_left) {
@@ -496,6 +550,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     Fault("state stream: time stamp did not advance or jumped by more than max_input_gap", out);
   }
   if (finite) last_t_ = in.t;
+  if (has_plan_) ApplyObjectEstimate(in.object_estimate, dt);
 
   // --- Forces: world force on the robot at each pad; normal force = -F . pad normal.
   const Eigen::Vector3d F_r = meas_.frame_pose[f_rwrist_].linear() * in.wrench_right.head<3>();
@@ -519,7 +574,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
   if (finite) rest_load_ += (vertical_load - rest_load_) * std::min(1.0, dt / o.rest_load_time_constant);
   const bool box_resting =
       finite && has_plan_ && DesiredVerticalLoad(seq_t_) <= 0.0 &&
-      std::abs(rest_load_) <= o.rest_load_fraction * o.box_mass * o.gravity;
+      std::abs(rest_load_) <= o.rest_load_fraction * mass_used_ * o.gravity;
 
   if (phase_ != Phase::kFault) {
     t_phase_ += dt;
@@ -663,7 +718,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         }
         load_bad_ = o.load_error_fault > 0.0 &&
                             std::abs(vertical_load - vertical_load_desired) >
-                                o.load_error_fault * o.box_mass * o.gravity
+                                o.load_error_fault * mass_used_ * o.gravity
                         ? load_bad_ + dt
                         : 0.0;
         if (load_bad_ > o.load_error_fault_time) {
@@ -764,19 +819,26 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     // While the box rests flat on the floor it is level whatever the pads say: a tilt the pads
     // show then is the box turned in the grasp (about the line between the pads), and levelling
     // puts the box origin back under the grasp instead of up to 4 cm away (0.62 m x 4 deg).
-    const Eigen::Vector3d z = box_resting ? Eigen::Vector3d::UnitZ().eval()
-                                          : (pad_r.linear().col(0) + pad_l.linear().col(0)).normalized();
+    // The box's up axis in each pad frame is R_BH^T e_z (the pad x axis at the nominal grasp),
+    // and the grasp points are the estimated ones once the estimator determines them.
+    const Eigen::Vector3d z =
+        box_resting ? Eigen::Vector3d::UnitZ().eval()
+                    : (pad_r.linear() * hand_box_used_[0].row(2).transpose() +
+                       pad_l.linear() * hand_box_used_[1].row(2).transpose()).normalized();
     const Eigen::Vector3d d = pad_l.translation() - pad_r.translation();
     const Eigen::Vector3d y = (d - d.dot(z) * z).normalized();
     box_measured_.rotation.col(0) = y.cross(z);
     box_measured_.rotation.col(1) = y;
     box_measured_.rotation.col(2) = z;
     box_measured_.translation = 0.5 * (pad_r.translation() + pad_l.translation()) -
-                                box_measured_.rotation * (0.5 * (grasp_r_box_ + grasp_l_box_));
+                                box_measured_.rotation * (0.5 * (grasp_used_[0] + grasp_used_[1]));
     box_measured_valid_ = box_measured_.rotation.allFinite() && box_measured_.translation.allFinite();
   }
   out->box_measured_valid = box_measured_valid_;
   out->box_measured = box_measured_;
+  out->estimate_mass_used = estimate_mass_used_;
+  out->estimate_grasp_used = estimate_grasp_used_;
+  out->box_mass_used = mass_used_;
 
   // --- Status.
   out->q_command = last_command_;

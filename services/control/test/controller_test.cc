@@ -36,6 +36,11 @@ struct RunStats {
   double t_last_step = -1.0, t_release = -1.0;  // [s] last tick in kStep, first in kRelease
   std::string release_message;
   std::string final_message;
+  double max_load_desired = 0.0;  // [N] over the manipulation
+  double final_mass_used = 0.0;   // ControllerOutputs::box_mass_used at the end
+  bool estimate_mass_used = false, estimate_grasp_used = false;  // at the end
+  bool box_measured_valid = false;
+  pivot_geometry::BoxPose3 box_measured, box_planned;  // at the end
 };
 
 struct Scene {
@@ -45,6 +50,8 @@ struct Scene {
   std::vector<PivotStep> steps_after;  // plan items after Table 2 (replace the explicit step)
   bool floor_holds_box = false;        // KinematicPlant::floor_holds_box
   double left_pad_stiffness = 0.0;     // KinematicPlant::left_pad_stiffness
+  ObjectEstimateInput estimate;        // given to the controller every cycle
+  int estimate_misfit_ticks = 0;       // ... with its residual RMS 10 sigma for this many first
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -98,6 +105,8 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
     const Eigen::Isometry3d est =
         c.EstimateBasePose(in.q_measured, Eigen::Quaterniond(in.base_pose.linear()));
     r.max_odometry_error = std::max(r.max_odometry_error, (est.translation() - in.base_pose.translation()).norm());
+    in.object_estimate = scene.estimate;
+    if (i < scene.estimate_misfit_ticks) in.object_estimate.residual_rms = 10.0;
     c.Update(in, &out);
     plant.Apply(c, out);
     box_pose = out.box_planned;
@@ -115,6 +124,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
       r.min_manip_force = std::min({r.min_manip_force, out.right_force, out.left_force});
       r.max_manip_force = std::max({r.max_manip_force, out.right_force, out.left_force});
       r.mean_manip_force += 0.5 * (out.right_force + out.left_force);
+      r.max_load_desired = std::max(r.max_load_desired, out.vertical_load_desired);
       ++manip_n;
       r.max_hand_error_manip = std::max({r.max_hand_error_manip, out.right_hand_error, out.left_hand_error});
       // p_s error once the balance loop has had a moment after the grasp (0.5 s).
@@ -137,6 +147,12 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   r.final_phase = out.phase;
   if (out.phase == Phase::kFault) std::printf("fault: %s\n", out.message);
   r.final_message = out.message;
+  r.final_mass_used = out.box_mass_used;
+  r.estimate_mass_used = out.estimate_mass_used;
+  r.estimate_grasp_used = out.estimate_grasp_used;
+  r.box_measured_valid = out.box_measured_valid;
+  r.box_measured = out.box_measured;
+  r.box_planned = out.box_planned;
   r.rf1 = c.ik().FramePose(c.ik().right_foot_frame()).translation();
   r.lf1 = c.ik().FramePose(c.ik().left_foot_frame()).translation();
   return r;
@@ -223,6 +239,63 @@ TEST(PivotController, GraspSettlesWhenTheLeftTrimEndsShortOfFxd) {
   EXPECT_EQ(r.final_phase, Phase::kDone) << r.final_message;
   ASSERT_GE(r.grasp_done_t, 0.0);
   EXPECT_GT(r.min_manip_force, o.min_manipulation_force);
+}
+
+// DESIGN §6: the controller runs on the estimated mass and grasp points where the estimator
+// determines them, on the plan's nominal values before that or when the estimate fails a gate.
+TEST(PivotController, UsesTheObjectEstimateWhereItIsObservableAndFits) {
+  const ControllerOptions o;  // box_mass 3 kg
+  Scene nominal_scene;
+  const RunStats nominal = RunPaperScene(0.38, 10.0, true, 6000, nominal_scene);
+  ASSERT_EQ(nominal.final_phase, Phase::kDone) << nominal.final_message;
+  EXPECT_FALSE(nominal.estimate_mass_used);
+  EXPECT_FALSE(nominal.estimate_grasp_used);
+  EXPECT_DOUBLE_EQ(nominal.final_mass_used, o.box_mass);
+  // The load the plan asks of the hands is at most the box's weight (W r_c / r_g, clamped).
+  EXPECT_LE(nominal.max_load_desired, o.box_mass * o.gravity + 1e-9);
+  EXPECT_GT(nominal.max_load_desired, 0.5 * o.box_mass * o.gravity);
+
+  // 3.6 kg estimated, and both contact points 1 cm further along the box's +x than nominal.
+  Scene est_scene;
+  est_scene.estimate.valid = true;
+  est_scene.estimate.residual_rms = 1.0;
+  est_scene.estimate.mass_observable = true;
+  est_scene.estimate.mass = 3.6;
+  est_scene.estimate.grasp_observable = {true, true};
+  est_scene.estimate.grasp_position = {Eigen::Vector3d(0.01, 0.0, 0.0), Eigen::Vector3d(0.01, 0.0, 0.0)};
+  const RunStats est = RunPaperScene(0.38, 10.0, true, 6000, est_scene);
+  ASSERT_EQ(est.final_phase, Phase::kDone) << est.final_message;
+  EXPECT_TRUE(est.estimate_mass_used);
+  EXPECT_TRUE(est.estimate_grasp_used);
+  EXPECT_DOUBLE_EQ(est.final_mass_used, 3.6);
+  EXPECT_NEAR(est.max_load_desired / nominal.max_load_desired, 3.6 / 3.0, 0.02);
+  // The box origin is 1 cm behind the hands along its own x: the measured pose moves by it.
+  ASSERT_TRUE(est.box_measured_valid && nominal.box_measured_valid);
+  const Eigen::Vector3d shift = est.box_measured.translation - nominal.box_measured.translation;
+  const Eigen::Vector3d box_x = nominal.box_measured.rotation.col(0);
+  EXPECT_NEAR(shift.dot(box_x), -0.01, 5e-4) << shift.transpose();
+
+  // A model that does not fit (residual RMS above the gate), an unobservable part or a gross
+  // value: the nominal values stand.
+  Scene misfit = est_scene;
+  misfit.estimate.residual_rms = o.estimate_max_residual_rms + 0.5;
+  const RunStats m = RunPaperScene(0.38, 10.0, true, 6000, misfit);
+  EXPECT_FALSE(m.estimate_mass_used);
+  EXPECT_FALSE(m.estimate_grasp_used);
+  EXPECT_DOUBLE_EQ(m.final_mass_used, o.box_mass);
+  // One misfit earlier in the plan is enough: it stays in the estimate's marginal prior.
+  Scene once = est_scene;
+  once.estimate_misfit_ticks = 400;
+  const RunStats m1 = RunPaperScene(0.38, 10.0, true, 6000, once);
+  EXPECT_FALSE(m1.estimate_mass_used);
+  EXPECT_FALSE(m1.estimate_grasp_used);
+  Scene partial = est_scene;
+  partial.estimate.grasp_observable = {true, false};
+  partial.estimate.mass = 9.0;  // 3x the plan's
+  const RunStats p = RunPaperScene(0.38, 10.0, true, 6000, partial);
+  EXPECT_FALSE(p.estimate_mass_used);
+  EXPECT_FALSE(p.estimate_grasp_used);
+  EXPECT_NEAR((p.box_measured.translation - nominal.box_measured.translation).norm(), 0.0, 1e-9);
 }
 
 TEST(PivotController, FaultsWhenTheHandsLoadIsFarOffThePlan) {

@@ -75,6 +75,24 @@ struct ControllerOptions {
   // a moment balance about the vertex). The offset is common-mode, so the incline itself stays
   // position-controlled.
   double box_mass = 3.0;            // nominal object mass [kg] (plan / estimator feed-forward)
+  // The object estimate (ControllerInputs::object_estimate) replaces the nominal mass in the
+  // load feed-forward and load checks, and the nominal grasp points in the box pose measured
+  // through the hands, once the estimator reports the part observable and every estimate of
+  // the plan so far had a window residual RMS of at most estimate_max_residual_rms. A model
+  // that does not fit the data (e.g. a box the hands carry off its vertex: estimator README)
+  // gives numbers not to be trusted, and the samples that showed it stay in the estimate
+  // through its marginal prior after they left the window, so one misfit distrusts the rest of
+  // the plan (in the Bullet paper scene: RMS 2.5-9 sigma in the pivots, then ~1 at rest with the
+  // right grasp 28 mm off). Gross values are refused too: mass outside [1 - r, 1 + r] x
+  // box_mass, a grasp point more than estimate_max_grasp_shift from the nominal one.
+  bool use_object_estimate = true;
+  double estimate_max_residual_rms = 2.0;  // [sigma]
+  double estimate_max_mass_ratio = 0.5;    // r
+  double estimate_max_grasp_shift = 0.05;  // [m]
+  double estimate_max_grasp_rotation = 0.1;  // [rad]
+  // The mass in use moves to a new estimate (or back to box_mass) at most this fast, so a new
+  // estimate does not step the load the hands are asked for [kg/s].
+  double estimate_mass_rate = 1.0;
   double vertical_load_gain = 1e-3; // offset rate per newton of load error [m/(N s)]; 0 = off
   // Feed-forward of the planned hand load into the CoM target: the waist moves by
   // -L (x_hands - p_d) / (M g) for the load L the plan will need `balance_feedforward_lead`
@@ -161,6 +179,21 @@ struct ControllerOptions {
   bool IsValid(std::string* why) const;
 };
 
+// The object estimate (pivot/estimator/object) as the controller takes it: a plain value, copied
+// into each cycle's inputs. A part is used only where the estimator says the data determine it
+// and the ControllerOptions estimate gates pass; otherwise the plan's nominal value stands.
+struct ObjectEstimateInput {
+  bool valid = false;            // an estimate of the running plan's box (else all ignored)
+  double residual_rms = 0.0;     // whitened window residual RMS [sigma]
+  bool mass_observable = false;
+  double mass = 0.0;             // [kg]
+  // Per hand (0 right, 1 left): contact point minus the nominal grasp point, box frame [m], and
+  // the rotation vector of the hand's contact frame relative to its nominal grasp frame [rad].
+  std::array<bool, 2> grasp_observable = {false, false};
+  std::array<Eigen::Vector3d, 2> grasp_position = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> grasp_rotation = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
+
 // Sensor inputs of one cycle.
 struct ControllerInputs {
   double t = 0.0;  // mesh clock [s]
@@ -174,6 +207,8 @@ struct ControllerInputs {
   // Box pose estimate (estimator); reported against the plan, not used for targets yet.
   Eigen::Isometry3d box_estimate = Eigen::Isometry3d::Identity();
   bool box_estimate_valid = false;
+  // The latest object estimate to apply (ControllerOptions::use_object_estimate).
+  ObjectEstimateInput object_estimate;
 };
 
 struct ControllerOutputs {
@@ -216,6 +251,11 @@ struct ControllerOutputs {
   // settled grasp of the plan. It does not see slip of the box in the pads.
   bool box_measured_valid = false;
   pivot_geometry::BoxPose3 box_measured;
+  // Which parts of the object estimate are in use (ObjectEstimateInput) and the mass the load
+  // feed-forward and the load checks run on (the estimate's, or the plan's nominal) [kg].
+  bool estimate_mass_used = false;
+  bool estimate_grasp_used = false;
+  double box_mass_used = 0.0;
 };
 
 class PivotController {
@@ -274,6 +314,9 @@ class PivotController {
   bool LiftsFromRest(int i) const;
   bool LandsToRest(int i) const;
   void TrimLeftPress(double f_left);  // left_trim_ integrates the left force error
+  // Takes the usable parts of the estimate (ControllerOptions::use_object_estimate) into
+  // mass_used_, grasp_used_ and hand_box_used_; the nominal values elsewhere.
+  void ApplyObjectEstimate(const ObjectEstimateInput& e, double dt);
   void UpdateSupport();
   bool StartStep(double forward, double lateral, double turn);
   // The follow rule of ControllerOptions::auto_step for a resting box at `box` and the robot's
@@ -314,6 +357,13 @@ class PivotController {
   std::vector<Eigen::Vector3d> step_goal_;
   Eigen::Vector3d grasp_r_box_ = Eigen::Vector3d::Zero(), grasp_l_box_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d hand_r_box_ = Eigen::Matrix3d::Identity(), hand_l_box_ = Eigen::Matrix3d::Identity();
+  // The object as in use this cycle (ApplyObjectEstimate): mass, and per hand (0 right, 1 left)
+  // the contact point and contact-frame rotation in the box frame.
+  double mass_used_ = 3.0;
+  double worst_estimate_rms_ = 0.0;  // over the plan's valid estimates so far [sigma]
+  bool estimate_mass_used_ = false, estimate_grasp_used_ = false;
+  Eigen::Vector3d grasp_used_[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Matrix3d hand_box_used_[2] = {Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()};
 
   // State.
   Phase phase_ = Phase::kIdle;

@@ -73,6 +73,10 @@ class ControlLoop {
   // Back to idle (force averages cleared, reference robot re-initialised).
   void Reset();
 
+  // The object estimate the following Steps run on (ControllerInputs::object_estimate); a
+  // value copy, real-time. Until set: none (the plan's nominal values).
+  void SetObjectEstimate(const control::ObjectEstimateInput& e) { in_.object_estimate = e; }
+
   // One cycle. Real-time (see the file comment).
   void Step(const sim::RobotSample& sample, sim::JointTargets* targets, LoopStatus* status);
 
