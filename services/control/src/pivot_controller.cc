@@ -85,6 +85,7 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(estimate_max_grasp_shift, "estimate_max_grasp_shift");
   pos(estimate_max_grasp_rotation, "estimate_max_grasp_rotation");
   pos(estimate_mass_rate, "estimate_mass_rate");
+  pos(grasp_relaxed_after, "grasp_relaxed_after");
   pos(max_vertical_rate, "max_vertical_rate");
   if (!(std::isfinite(vertical_load_share) && vertical_load_share >= 0.0 && vertical_load_share <= 1.0))
     err << "ControllerOptions.vertical_load_share must be in [0, 1]; ";
@@ -619,9 +620,11 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         if (f_r > o.min_manipulation_force && f_l > o.min_manipulation_force)
           UpdateVerticalOffset(vertical_load, 0.0);
         BoxGrasps(trajectory_.PoseAt(0.0), impedance_.Step(f_r), left);
+        const double f_xd = o.impedance.desired_force, tol = o.grasp_force_tolerance;
         const bool ok =
-            std::abs(0.5 * (f_r + f_l) - o.impedance.desired_force) < o.grasp_force_tolerance &&
-            std::abs(f_r - f_l) < 2.0 * o.grasp_force_tolerance;
+            (std::abs(f_r - f_xd) < tol && std::abs(f_l - f_xd) < tol) ||
+            (t_phase_ >= o.grasp_relaxed_after && std::abs(0.5 * (f_r + f_l) - f_xd) < tol &&
+             std::abs(f_r - f_l) < 2.0 * tol);
         settled_ = ok ? settled_ + dt : 0.0;
         if (settled_ >= o.grasp_settle_time) {
           phase_ = Phase::kManipulate;

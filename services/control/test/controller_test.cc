@@ -228,7 +228,8 @@ TEST(PivotController, GraspSettlesWhenTheLeftTrimEndsShortOfFxd) {
   // the right at f_xd (25 N), for the whole grasp_timeout: the box, held by the floor, had
   // slid towards the right hand as the left pressed. Here a soft left pad (1400 N/m) gives at
   // most 1400 x (5 + 10) mm = 21 N. With both forces required within 3 N of f_xd it faulted;
-  // the mean (23 N) within 3 N and a 4 N difference settle, and the plan runs to its end.
+  // from grasp_relaxed_after on the mean (23 N) within 3 N and a 4 N difference settle, and the
+  // plan runs to its end.
   const ControllerOptions o;
   Scene scene;
   scene.floor_holds_box = true;
@@ -237,7 +238,7 @@ TEST(PivotController, GraspSettlesWhenTheLeftTrimEndsShortOfFxd) {
             o.impedance.desired_force - o.grasp_force_tolerance);
   const RunStats r = RunPaperScene(0.38, 0.0, true, 6000, scene);
   EXPECT_EQ(r.final_phase, Phase::kDone) << r.final_message;
-  ASSERT_GE(r.grasp_done_t, 0.0);
+  ASSERT_GE(r.grasp_done_t, o.approach_duration + o.grasp_relaxed_after);
   EXPECT_GT(r.min_manip_force, o.min_manipulation_force);
 }
 

@@ -113,12 +113,15 @@ struct ControllerOptions {
   double load_ramp_duration = 0.0;    // [s]
   double max_vertical_offset = 0.03;  // |offset| bound [m]
   double max_vertical_rate = 0.02;    // |offset rate| bound [m/s]
-  // The grasp counts as settled when the mean of the two hand forces is within this of f_xd
-  // and they differ by less than twice it (so both within it settles, as does 20 N and 24 N
-  // about 25 N: a box the floor holds, pushed towards the right hand until the left trim
-  // reached max_left_trim, faulted a clean-clone goal run with the left at 20-21 N, the right
-  // at f_xd, for the whole grasp_timeout) [N]
-  double grasp_force_tolerance = 3.0;
+  // The grasp counts as settled when both hand forces are within grasp_force_tolerance of f_xd
+  // or, from grasp_relaxed_after into the grasp on, when their mean is within it and they differ
+  // by less than twice it: a box the floor held, pushed towards the right hand until the left
+  // trim reached max_left_trim, faulted a clean-clone goal run with the left at 20-21 N and the
+  // right at f_xd for the whole grasp_timeout. Not from the start: settling a few milliseconds
+  // earlier on unequal forces changed the later course of goal runs (one of 0.1 m ended 2.2 cm
+  // off instead of 2 mm), and grasps that settle at all do so in 0.2-0.45 s.
+  double grasp_force_tolerance = 3.0;  // [N]
+  double grasp_relaxed_after = 3.0;    // [s] into the grasp
   double grasp_settle_time = 0.1;      // settled this long before manipulating [s]
   double grasp_timeout = 6.0;          // [s] after the approach, else fault (3 s faulted
                                        // later cycles of goals whose pads took longer to find
