@@ -436,6 +436,7 @@ void Estimator::AddToWindow(const Sample& s) {
   ws->phase = s.phase;
   const double ps = options_.position_std_m;
   bool pivoting = s.phase == Phase::kInclined || s.phase == Phase::kRotating;
+  bool lifted = false;
   Vertex v = Vertex::kNearRight;
   if (pivoting) {
     if (s.vertex.has_value()) {
@@ -444,6 +445,20 @@ void Estimator::AddToWindow(const Sample& s) {
       // Nearly flat (start of an incline): which vertex carries the box is not clear yet, so
       // use the sample for the grasp consistency only.
       pivoting = false;
+    }
+  }
+  if (pivoting && options_.lifted_vertex_height_m > 0.0) {
+    Eigen::Isometry3d TR = Eigen::Isometry3d::Identity(), TL = Eigen::Isometry3d::Identity();
+    TR.linear() = right.R_WH;
+    TR.translation() = right.p_WH;
+    TL.linear() = left.R_WH;
+    TL.translation() = left.p_WH;
+    const Eigen::Isometry3d T_WB = BoxPoseFromHands(model_, TR, TL, current_.grasp);
+    double z_min = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& b : bottom_vertices_) z_min = std::min(z_min, (T_WB * b).z());
+    if (z_min > options_.lifted_vertex_height_m) {
+      pivoting = false;
+      lifted = true;
     }
   }
   if (pivoting) {
@@ -494,7 +509,7 @@ void Estimator::AddToWindow(const Sample& s) {
                new ceres::AutoDiffCostFunction<RestingFloorResidual, 4, 6>(
                    new RestingFloorResidual(left, bottom_vertices_, ps)),
                {grasp_[kLeft]});
-    } else if (s.phase == Phase::kFree) {
+    } else if (s.phase == Phase::kFree || lifted) {
       AddBlock(ws.get(),
                new ceres::AutoDiffCostFunction<FreeBalanceResidual, 6, 1, 3, 6>(
                    new FreeBalanceResidual(right, left, model_.gravity, options_.use_hand_torques,

@@ -192,6 +192,35 @@ TEST(EstimationEstimator, LiftedBoxGivesMassDirectly) {
   EXPECT_TRUE(s.excited.mass);
 }
 
+// The Bullet paper scene's pivots carry the box off its vertex (pivot_estimator README). A box
+// lifted 5 cm and labelled "rotating on near_right" the whole time: the pivot model (vertex on
+// the floor) does not fit it; with lifted_vertex_height_m the samples whose lowest vertex is
+// above that height are taken as free ones, and the force balance gives the mass.
+TEST(EstimationEstimator, LiftedVertexHeightTakesLiftedPivotSamplesAsFree) {
+  synthetic::Config cfg;
+  cfg.lifted = true;
+  cfg.steps.clear();
+  cfg.rest_before_s = 3.0;
+  cfg.rest_after_s = 0.0;
+  std::vector<Sample> samples = synthetic::Generate(cfg);
+  for (Sample& x : samples) {
+    x.phase = Phase::kRotating;
+    x.vertex = Vertex::kNearRight;
+  }
+  EstimatorOptions o = TestOptions();
+  Estimator pivot_model(cfg.model, o);
+  const EstimateSummary p = RunAll(&pivot_model, samples);
+  o.lifted_vertex_height_m = 0.005;
+  Estimator lifted(cfg.model, o);
+  const EstimateSummary l = RunAll(&lifted, samples);
+  Print("labelled pivot, pivot model", p, cfg.truth);
+  Print("labelled pivot, lifted ones free", l, cfg.truth);
+  ASSERT_EQ(l.status, EstimateStatus::kOk);
+  EXPECT_NEAR(l.estimate.mass, cfg.truth.mass, 0.03 * cfg.truth.mass);
+  EXPECT_TRUE(l.excited.mass);
+  EXPECT_LT(l.residual_rms, 0.5 * p.residual_rms);
+}
+
 // Gross force outliers on 3% of the samples (80 N, below the spike gate): the robust loss keeps
 // the estimate within the same bounds.
 TEST(EstimationEstimator, RobustToForceOutliers) {

@@ -139,6 +139,8 @@ int main(int argc, char** argv) {
   bool no_marg = false;
   app.add_option("--position-std", position_std, "EstimatorOptions.position_std_m");
   app.add_option("--moment-std", moment_std, "EstimatorOptions.moment_std_nm");
+  double lifted = 0.0;
+  app.add_option("--lifted-height", lifted, "EstimatorOptions.lifted_vertex_height_m");
   app.add_flag("--no-marginalize", no_marg, "EstimatorOptions.marginalize = false");
   app.add_option("--csv", csv, "per-step diagnostics of the holding samples");
   app.add_option("--trace", trace, "every estimate");
@@ -152,6 +154,7 @@ int main(int argc, char** argv) {
   if (window_s > 0) po.estimator.window_duration_s = window_s;
   if (position_std > 0.0) po.estimator.position_std_m = position_std;
   if (moment_std > 0.0) po.estimator.moment_std_nm = moment_std;
+  if (lifted > 0.0) po.estimator.lifted_vertex_height_m = lifted;
   if (no_marg) po.estimator.marginalize = false;
   po.on_note = [](const std::string& l) { std::fprintf(stderr, "note: %s\n", l.c_str()); };
   pivot::pivot_estimator::EstimatorPipeline pipeline(model, po);

@@ -97,6 +97,9 @@ struct EstimatorOptions {
   // as nu once it is this much lower than the next one; before that (nearly flat) the sample
   // is used for grasp consistency only. Default 5 mm (about 1.4 deg of tilt on the paper box).
   double vertex_inference_margin_m = 0.005;
+  // A pivot sample whose lowest bottom vertex (current estimate) is higher than this above the
+  // floor is taken as a free (lifted) one: force and moment balance with no floor force. 0: off.
+  double lifted_vertex_height_m = 0.0;
 
   bool IsValid(std::string* why) const;
 };
