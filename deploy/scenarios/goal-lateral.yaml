@@ -11,8 +11,10 @@
 # released, and the box toppled (truth 11 cm off). Since then the controller faults when the
 # hands' vertical load is more than two box weights off the plan (it was 45-56 N down against
 # +29 N wanted): the same run now ends ABORTED in its last cycle (truth 18 cm / 0.12 rad off).
-# 23 Dec (HEAD 485fd6d): ABORTED in its second cycle, 0.1 s into the first primitive, on the same
-# vertical-load check (hands' measurement 0.398, 0.041, 0.352 rad; 0.30 m / 0.37 rad off by truth).
+# 23 Dec, with the grasp settling on the forces' mean from the start (5a9668d, not kept): ABORTED
+# in its second cycle on the same vertical-load check (0.30 m / 0.37 rad off by truth). With that
+# rule only after 3 s (6289805): SUCCEEDED by the hands' measurement (7 mm / 0.005 rad), 2.16 cm /
+# 0.001 rad off by truth: 1.6 mm outside the bound.
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
