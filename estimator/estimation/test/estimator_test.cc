@@ -178,12 +178,18 @@ TEST(EstimationEstimator, OneVertexDoesNotSeparateMassFromCom) {
 }
 
 // Lifted box (free phase): force balance gives M directly, moments about the CoM give p_g.
-TEST(EstimationEstimator, LiftedBoxGivesMassDirectly) {
+// 3 s of a box lifted 5 cm (synthetic::Config::lifted), no pivots.
+synthetic::Config LiftedBox() {
   synthetic::Config cfg;
   cfg.lifted = true;
   cfg.steps.clear();
   cfg.rest_before_s = 3.0;
   cfg.rest_after_s = 0.0;
+  return cfg;
+}
+
+TEST(EstimationEstimator, LiftedBoxGivesMassDirectly) {
+  const synthetic::Config cfg = LiftedBox();
   Estimator est(cfg.model, TestOptions());
   const EstimateSummary s = RunAll(&est, synthetic::Generate(cfg));
   Print("lifted", s, cfg.truth);
@@ -197,11 +203,7 @@ TEST(EstimationEstimator, LiftedBoxGivesMassDirectly) {
 // the floor) does not fit it; with lifted_vertex_height_m the samples whose lowest vertex is
 // above that height are taken as free ones, and the force balance gives the mass.
 TEST(EstimationEstimator, LiftedVertexHeightTakesLiftedPivotSamplesAsFree) {
-  synthetic::Config cfg;
-  cfg.lifted = true;
-  cfg.steps.clear();
-  cfg.rest_before_s = 3.0;
-  cfg.rest_after_s = 0.0;
+  const synthetic::Config cfg = LiftedBox();
   std::vector<Sample> samples = synthetic::Generate(cfg);
   for (Sample& x : samples) {
     x.phase = Phase::kRotating;
