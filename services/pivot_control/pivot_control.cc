@@ -285,12 +285,12 @@ class PivotControl : public Service {
           estimates_late.store(estimates_.late());
           estimates_dropped.store(estimates_.dropped() + estimates_overflow_.load());
         }
-        // The estimator restarts with every plan: an estimate from before this plan's start
-        // describes data of another run of the box (or another box).
-        loop_->SetObjectEstimate(have_estimate && estimate.stamp >= running_start - 1e-9
-                                     ? estimate.estimate
-                                     : pivot::control::ObjectEstimateInput{});
         if (!out.held) {
+          // The estimator restarts with every plan: an estimate from before this plan's start
+          // describes data of another run of the box (or another box).
+          loop_->SetObjectEstimate(have_estimate && estimate.stamp >= running_start - 1e-9
+                                       ? estimate.estimate
+                                       : pivot::control::ObjectEstimateInput{});
           loop_->Step(sample, &out.targets, &out.status);
           out.has_status = true;
           out.hold = ctl::HOLD_NONE;

@@ -325,6 +325,15 @@ bool Estimator::LowestVertex(const Sample& s, Vertex* vertex) const {
   return second - z[best] > options_.vertex_inference_margin_m;
 }
 
+Eigen::Isometry3d Estimator::BoxPoseThroughHands(const HandData& right, const HandData& left) const {
+  Eigen::Isometry3d TR = Eigen::Isometry3d::Identity(), TL = Eigen::Isometry3d::Identity();
+  TR.linear() = right.R_WH;
+  TR.translation() = right.p_WH;
+  TL.linear() = left.R_WH;
+  TL.translation() = left.p_WH;
+  return BoxPoseFromHands(model_, TR, TL, current_.grasp);
+}
+
 void Estimator::AddBlock(WindowSample* ws, ceres::CostFunction* cost, std::vector<double*> params) {
   Block b;
   b.cost = cost;
@@ -448,12 +457,7 @@ void Estimator::AddToWindow(const Sample& s) {
     }
   }
   if (pivoting && options_.lifted_vertex_height_m > 0.0) {
-    Eigen::Isometry3d TR = Eigen::Isometry3d::Identity(), TL = Eigen::Isometry3d::Identity();
-    TR.linear() = right.R_WH;
-    TR.translation() = right.p_WH;
-    TL.linear() = left.R_WH;
-    TL.translation() = left.p_WH;
-    const Eigen::Isometry3d T_WB = BoxPoseFromHands(model_, TR, TL, current_.grasp);
+    const Eigen::Isometry3d T_WB = BoxPoseThroughHands(right, left);
     double z_min = std::numeric_limits<double>::infinity();
     for (const Eigen::Vector3d& b : bottom_vertices_) z_min = std::min(z_min, (T_WB * b).z());
     if (z_min > options_.lifted_vertex_height_m) {
@@ -467,13 +471,7 @@ void Estimator::AddToWindow(const Sample& s) {
       e->id = next_episode_id_++;
       e->vertex = v;
       // Start nu where the current estimate puts the vertex.
-      Eigen::Isometry3d TR = Eigen::Isometry3d::Identity(), TL = Eigen::Isometry3d::Identity();
-      TR.linear() = right.R_WH;
-      TR.translation() = right.p_WH;
-      TL.linear() = left.R_WH;
-      TL.translation() = left.p_WH;
-      const Eigen::Vector3d nu_w =
-          BoxPoseFromHands(model_, TR, TL, current_.grasp) * model_.BottomVertex(v);
+      const Eigen::Vector3d nu_w = BoxPoseThroughHands(right, left) * model_.BottomVertex(v);
       e->nu[0] = nu_w.x();
       e->nu[1] = nu_w.y();
       problem_->AddParameterBlock(e->nu, 2);

@@ -34,6 +34,8 @@
 
 namespace pivot::estimation {
 
+struct HandData;  // residuals.h
+
 enum class LossType { kNone, kHuber, kCauchy };
 
 struct EstimatorOptions {
@@ -215,6 +217,8 @@ class Estimator {
   // Bottom vertex lowest in the current box-pose estimate; false if it is not lower than the
   // others by vertex_inference_margin_m.
   bool LowestVertex(const Sample& s, Vertex* vertex) const;
+  // The box pose the current grasp estimate gives through both hands of one sample.
+  Eigen::Isometry3d BoxPoseThroughHands(const HandData& right, const HandData& left) const;
 
   EstimationModel model_;
   EstimatorOptions options_;
