@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -63,6 +64,7 @@ struct TruthSample {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();
   double box_mass = 0.0;
   Eigen::Vector3d box_com = Eigen::Vector3d::Zero();
+  int box_floor_contacts = 0;
   bool fell = false;
 };
 
@@ -74,6 +76,7 @@ struct StatusSample {
   Eigen::Vector2d ps_error = Eigen::Vector2d::Zero();
   double waist_shift_x = 0.0;
   long steps_done = 0, steps_planned = 0;
+  long contact_state = 0;  // 0 resting, 1 inclining, 2 rotating
   std::array<double, 7> planned_box{};  // position, orientation
   double control_step_us = 0.0, loop_period_us = 0.0;
 };
@@ -275,6 +278,8 @@ const std::vector<std::string>& SummaryPaths() {
         "balance.max_ps_error_m", "balance.mean_ps_error_m", "balance.waist_shift_x_m",
         "stepping.steps", "stepping.steps_planned", "stepping.max_hand_error_m",
         "stepping.min_com_margin_m", "stepping.no_support_samples",
+        "pivot_contact.rotating_samples", "pivot_contact.floor_contact_fraction",
+        "pivot_contact.vertex_clearance_median_m", "pivot_contact.vertex_clearance_max_m",
         "estimator.available",
         "timing.control_step_p99_us", "timing.loop_period_p99_us", "timing.rtf",
         "plan.received", "plan.accepted", "plan.reason", "plan.plan_id",
@@ -387,6 +392,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       x.com = Vec(g.com());
       x.box_mass = g.box_mass();
       x.box_com = Vec(g.box_com());
+      x.box_floor_contacts = static_cast<int>(g.box_floor_contacts().size());
       x.fell = g.fell();
       truth_by_log.push_back(x);
       Joined& j = by_step[g.step()];
@@ -410,6 +416,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       x.waist_shift_x = s.waist_shift()[0];
       x.steps_done = s.steps_done();
       x.steps_planned = s.steps_planned();
+      x.contact_state = s.contact_state();
       for (int k = 0; k < 3; ++k) x.planned_box[k] = s.box_planned_position()[k];
       for (int k = 0; k < 4; ++k) x.planned_box[3 + k] = s.box_planned_orientation()[k];
       x.control_step_us = s.control_step_us();
@@ -714,6 +721,40 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       {"min_com_margin_m", Num(min_margin)},
       {"no_support_samples", no_support}};
 
+  // ---- pivot contact: does the box stand on its vertex while it rotates? ----
+  {
+    std::vector<double> clearance;
+    uint64_t touching = 0;
+    const double hx = 0.5 * spec.box.size[0], hy = 0.5 * spec.box.size[1];
+    for (const Joined* j : rows) {
+      if (!j->status || !j->truth || j->status->phase != pivot::control::PHASE_MANIPULATE ||
+          j->status->contact_state != 2)
+        continue;
+      const Eigen::Matrix3d R = j->truth->box_q.toRotationMatrix();
+      double lowest = std::numeric_limits<double>::infinity();
+      for (double sx : {-hx, hx})
+        for (double sy : {-hy, hy})
+          lowest = std::min(lowest, (j->truth->box_p + R * Eigen::Vector3d(sx, sy, 0.0)).z());
+      clearance.push_back(lowest);
+      touching += j->truth->box_floor_contacts > 0;
+    }
+    json pc;
+    pc["rotating_samples"] = clearance.size();
+    if (clearance.empty()) {
+      pc["floor_contact_fraction"] = pc["vertex_clearance_median_m"] = pc["vertex_clearance_max_m"] =
+          nullptr;
+    } else {
+      pc["floor_contact_fraction"] =
+          static_cast<double>(touching) / static_cast<double>(clearance.size());
+      std::vector<double> sorted = clearance;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                       sorted.end());
+      pc["vertex_clearance_median_m"] = Num(sorted[sorted.size() / 2]);
+      pc["vertex_clearance_max_m"] = Num(*std::max_element(clearance.begin(), clearance.end()));
+    }
+    s["pivot_contact"] = pc;
+  }
+
   // ---- estimator ----
   json est;
   est["available"] = estimate.has_value();
@@ -840,6 +881,11 @@ std::string SummaryReport(const nlohmann::json& s) {
   o << "  stepping             steps " << Fmt(At(s, {"stepping", "steps"})) << ", max hand error "
     << Fmt(At(s, {"stepping", "max_hand_error_m"})) << " m, min CoM margin "
     << Fmt(At(s, {"stepping", "min_com_margin_m"})) << " m\n";
+  o << "  pivot contact        vertex clearance while rotating median "
+    << Fmt(At(s, {"pivot_contact", "vertex_clearance_median_m"}), 5) << " m max "
+    << Fmt(At(s, {"pivot_contact", "vertex_clearance_max_m"}), 5) << " m, on the floor "
+    << Fmt(At(s, {"pivot_contact", "floor_contact_fraction"}), 3) << " of "
+    << Fmt(At(s, {"pivot_contact", "rotating_samples"})) << " samples\n";
   o << "  control              final phase " << Fmt(At(s, {"control", "final_phase"}))
     << ", plan accepted " << Fmt(At(s, {"plan", "accepted"}));
   if (At(s, {"plan", "reason"}).is_string() && !At(s, {"plan", "reason"}).get<std::string>().empty()) {

@@ -154,6 +154,15 @@ TEST_F(SummaryTest, SteppingHandsAndComMargin) {
   EXPECT_EQ(st["no_support_samples"], 2);
 }
 
+TEST_F(SummaryTest, PivotContactWhileRotating) {
+  // The synthetic box only yaws, so every bottom vertex is at the box frame's height.
+  const json& p = S()["pivot_contact"];
+  EXPECT_EQ(p["rotating_samples"], 50);
+  EXPECT_DOUBLE_EQ(p["floor_contact_fraction"].get<double>(), 0.2);
+  EXPECT_NEAR(p["vertex_clearance_median_m"].get<double>(), fx_->BoxPos(150).z(), 1e-12);
+  EXPECT_NEAR(p["vertex_clearance_max_m"].get<double>(), fx_->BoxPos(150).z(), 1e-12);
+}
+
 TEST_F(SummaryTest, EstimatorAgainstTruth) {
   const json& e = S()["estimator"];
   EXPECT_EQ(e["available"], true);
@@ -404,6 +413,8 @@ TEST(Summary, EmptyRecordingGivesNullsNotErrors) {
   EXPECT_TRUE(s["balance"]["max_ps_error_m"].is_null());
   EXPECT_TRUE(s["stepping"]["steps"].is_null());
   EXPECT_TRUE(s["stepping"]["max_hand_error_m"].is_null());
+  EXPECT_EQ(s["pivot_contact"]["rotating_samples"], 0);
+  EXPECT_TRUE(s["pivot_contact"]["vertex_clearance_median_m"].is_null());
   EXPECT_TRUE(s["timing"]["control_step_p99_us"].is_null());
   EXPECT_TRUE(s["plan"]["accepted"].is_null());
   EXPECT_TRUE(s["control"]["final_phase"].is_null());

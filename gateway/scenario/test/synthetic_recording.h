@@ -86,6 +86,10 @@ inline double BoxDx(int k) {
   dx += 0.001 * std::clamp(k - 300, 0, 19);                      // run 2: 19 x 1 mm
   return dx;
 }
+// The box rotates on a vertex at 150..199 (status contact_state 2), touching the floor at one
+// point during its first 10 steps.
+inline bool Rotating(int k) { return k >= 150 && k < 200; }
+inline bool FloorContact(int k) { return k >= 150 && k < 160; }
 inline bool BothFeet(int k) { return k < 300; }  // run 2 on the right foot only
 inline bool NoFeet(int k) { return k == 318 || k == 319; }
 
@@ -218,6 +222,7 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     g.com().x(com.x());
     g.com().y(com.y());
     g.com().z(0.7);
+    if (FloorContact(k)) g.box_floor_contacts().push_back(g.box().position());
     g.box_mass(3.0);
     g.box_com().z(0.6);
     g.fell(false);
@@ -241,6 +246,7 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
       st.waist_shift({0.5, 0.0, 0.0});
     }
     if (opt.nan_values && k == 140) st.p_s({std::nan(""), 0.0});
+    st.contact_state(Rotating(k) ? 2 : 0);
     st.steps_done(k >= 320 ? 1 : 0);
     st.steps_planned(1);
     st.box_planned_position({PlannedX(k), 0.0, 0.0});

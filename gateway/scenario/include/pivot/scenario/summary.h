@@ -53,6 +53,12 @@
 //                                     F/T force (sensor force rotated by FK r_ankle_ft / l_ankle_ft)
 //                                     exceeds 30 N in magnitude. stepping.no_support_samples: STEP
 //                                     samples with neither foot loaded (left out of the margin)
+//   pivot_contact                     truth while the box rotates (MANIPULATE, contact_state 2):
+//     rotating_samples                how many joined samples
+//     floor_contact_fraction          share of them with any box-floor contact point
+//     vertex_clearance_median_m, vertex_clearance_max_m   height of the lowest bottom vertex
+//                                     above z = 0 (median, max): ~0 when the box stands on its
+//                                     vertex, > 0 when the hands carry it clear of the floor
 //   estimator.available               an ObjectEstimate was recorded
 //   estimator.{mass, com, grasp_offset_left, grasp_offset_right} = {estimate, truth}
 //                                     estimate: last ObjectEstimate, null unless valid and observable
