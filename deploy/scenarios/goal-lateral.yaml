@@ -14,7 +14,17 @@
 # 23 Dec, with the grasp settling on the forces' mean from the start (5a9668d, not kept): ABORTED
 # in its second cycle on the same vertical-load check (0.30 m / 0.37 rad off by truth). With that
 # rule only after 3 s (6289805): SUCCEEDED by the hands' measurement (7 mm / 0.005 rad), 2.16 cm /
-# 0.001 rad off by truth: 1.6 mm outside the bound.
+# 0.001 rad off by truth: 1.6 mm outside the bound. On d6441d8 (23 Dec, the object estimate in the
+# loop) ABORTED again in cycle 7 on the vertical-load check, 5 mm from the target by the hands but
+# 18 cm / 0.12 rad off by truth: the robot faced 0.324 rad while the cycle turned the box from
+# 0.228 to 0 rad, the left hand ended 0.45 m ahead and 0.21 m out of the mid-feet frame, the
+# waist went 18 cm back to reach it, and the box turned 20 deg in the grasp about the pad line
+# (its bottom swung 18 cm towards the robot; the pads, and so the hands' measurement, did not
+# move). Tried, not kept: the gateway turning the robot first when a cycle would take the box
+# more than 16 deg off its heading (to the middle of the cycle's yaw range): the run took
+# another course and ABORTED in cycle 7 on a grasp that never settled, 4.6 cm / 0.03 rad off by
+# truth; in cycle 6 the incline back had left the box 6 deg tilted in the grasp, which the
+# levelled rest measurement does not see.
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
