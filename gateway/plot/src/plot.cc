@@ -301,7 +301,9 @@ void Joints(Context& c) {
 void BoxYaw(Context& c) {
   std::ostringstream d;
   d << "# box orientation from ground truth: yaw about world z (unwrapped) and tilt (angle of the\n"
-    << "# box z axis from vertical, the pivot inclination)\n# t[s] yaw[deg] tilt[deg]\n";
+    << "# box z axis from vertical, the pivot inclination); box-floor contact points (0: the box is\n"
+    << "# off the floor, 1: on a vertex, 2: on an edge, 4: on its face)\n"
+    << "# t[s] yaw[deg] tilt[deg] floor_contacts\n";
   std::vector<double> yaws, tilts;
   double prev = 0, offset = 0;
   bool first = true;
@@ -316,14 +318,16 @@ void BoxYaw(Context& c) {
     yaws.push_back(prev * 180.0 / M_PI);
     tilts.push_back(TiltDeg(t.box_orientation));
     d << Fmt(c.T(t.stamp)) << ' ' << Fmt(prev * 180.0 / M_PI) << ' '
-      << Fmt(TiltDeg(t.box_orientation)) << '\n';
+      << Fmt(TiltDeg(t.box_orientation)) << ' ' << t.box_floor_contacts << '\n';
   }
   std::ostringstream s;
-  s << "set multiplot layout 2,1 title 'Box orientation (ground truth)'\n"
+  s << "set multiplot layout 3,1 title 'Box orientation and floor contact (ground truth)'\n"
     << "set key inside top left\nset ylabel 'yaw [deg]'\n" << YRange(yaws, 2.0)
     << "plot data using 1:2 with lines lw 2 lc rgb '#2ca02c' title 'box yaw'\n"
     << "set ylabel 'tilt [deg]'\n" << YRange(tilts, 2.0)
     << "plot data using 1:3 with lines lw 2 lc rgb '#9467bd' title 'box tilt from vertical'\n"
+    << "set ylabel 'floor contacts'\nset yrange [-0.5:8.5]\nset ytics 0,1,8\n"
+    << "plot data using 1:4 with steps lw 2 lc rgb '#d62728' title 'box-floor contact points'\n"
     << "unset multiplot\n";
   c.Emit("box_yaw", d.str(), s.str());
 }

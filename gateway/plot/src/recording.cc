@@ -142,6 +142,7 @@ Recording LoadRecording(const std::string& path) {
           t.box_orientation = Quat(j.at("box").at("orientation"));
           t.com = Vec(j.at("com"));
           t.box_com = Vec(j.at("box_com"));
+          t.box_floor_contacts = static_cast<int>(j.at("box_floor_contacts").size());
           t.fell = j.at("fell").get<bool>();
           if (std::isfinite(t.stamp)) rec.truth.push_back(t);
         }

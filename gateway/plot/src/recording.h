@@ -34,6 +34,7 @@ struct TruthSample {
   Eigen::Quaterniond box_orientation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d com = Eigen::Vector3d::Zero();      // robot CoM, world
   Eigen::Vector3d box_com = Eigen::Vector3d::Zero();  // box frame
+  int box_floor_contacts = 0;                          // box-floor contact points
   bool fell = false;
 };
 

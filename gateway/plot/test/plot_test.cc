@@ -208,6 +208,7 @@ TEST_F(PlotTest, DrawsEveryFigureWithTheExpectedData) {
   const auto yaw = ReadDat((dir_ / "fig" / "box_yaw.dat").string());
   EXPECT_NEAR(yaw.back()[1], 10.0, 1e-6);
   EXPECT_NEAR(yaw.back()[2], 0.0, 1e-4);
+  EXPECT_EQ(yaw.back()[3], 2.0);  // the recording's two box-floor contact points
 
   if (!have_gnuplot_) GTEST_SKIP() << "gnuplot not installed: PNG rendering not checked";
   ASSERT_EQ(summary.files.size(), 5u);
