@@ -68,6 +68,9 @@ struct TruthSample {
   bool fell = false;
 };
 
+// ControlStatus.contact_state of a box rotating about its vertex (control_loop ContactState).
+constexpr long kContactRotating = 2;
+
 struct StatusSample {
   double stamp = 0.0;
   pivot::control::ControlPhase phase = pivot::control::PHASE_IDLE;
@@ -171,10 +174,11 @@ std::optional<size_t> FirstHold(const std::vector<double>& t, const std::vector<
   return std::nullopt;
 }
 
-double P99(std::vector<double> v) {
+// Nearest-rank percentile, q in (0, 1]; NaN for no values.
+double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  const size_t rank = static_cast<size_t>(std::ceil(0.99 * static_cast<double>(v.size())));
+  const size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
   return v[std::max<size_t>(rank, 1) - 1];
 }
 
@@ -728,7 +732,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
     const double hx = 0.5 * spec.box.size[0], hy = 0.5 * spec.box.size[1];
     for (const Joined* j : rows) {
       if (!j->status || !j->truth || j->status->phase != pivot::control::PHASE_MANIPULATE ||
-          j->status->contact_state != 2)
+          j->status->contact_state != kContactRotating)
         continue;
       const Eigen::Matrix3d R = j->truth->box_q.toRotationMatrix();
       double lowest = std::numeric_limits<double>::infinity();
@@ -738,21 +742,11 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       clearance.push_back(lowest);
       touching += j->truth->box_floor_contacts > 0;
     }
-    json pc;
-    pc["rotating_samples"] = clearance.size();
-    if (clearance.empty()) {
-      pc["floor_contact_fraction"] = pc["vertex_clearance_median_m"] = pc["vertex_clearance_max_m"] =
-          nullptr;
-    } else {
-      pc["floor_contact_fraction"] =
-          static_cast<double>(touching) / static_cast<double>(clearance.size());
-      std::vector<double> sorted = clearance;
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
-                       sorted.end());
-      pc["vertex_clearance_median_m"] = Num(sorted[sorted.size() / 2]);
-      pc["vertex_clearance_max_m"] = Num(*std::max_element(clearance.begin(), clearance.end()));
-    }
-    s["pivot_contact"] = pc;
+    const double n = static_cast<double>(clearance.size());
+    s["pivot_contact"] = {{"rotating_samples", clearance.size()},
+                          {"floor_contact_fraction", n > 0 ? Num(touching / n) : json(nullptr)},
+                          {"vertex_clearance_median_m", Num(Percentile(clearance, 0.5))},
+                          {"vertex_clearance_max_m", Num(Percentile(clearance, 1.0))}};
   }
 
   // ---- estimator ----
@@ -782,8 +776,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       period_us.push_back(j->status->loop_period_us);
     }
   }
-  s["timing"] = {{"control_step_p99_us", Num(P99(step_us))},
-                 {"loop_period_p99_us", Num(P99(period_us))},
+  s["timing"] = {{"control_step_p99_us", Num(Percentile(step_us, 0.99))},
+                 {"loop_period_p99_us", Num(Percentile(period_us, 0.99))},
                  {"rtf", run.wall_time_s > 0.0 ? Num(sim_time / run.wall_time_s) : json(nullptr)}};
 
   // ---- plan, control ----
