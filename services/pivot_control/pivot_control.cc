@@ -448,6 +448,8 @@ class PivotControl : public Service {
     PutQuat(st->base_orientation(), Eigen::Quaterniond(s.base_estimate.linear()));
     st->hand_error_right(out.right_hand_error);
     st->hand_error_left(out.left_hand_error);
+    st->hand_rotation_error_right(out.right_hand_rotation_error);
+    st->hand_rotation_error_left(out.left_hand_rotation_error);
     Put<3>(st->hand_target_right(), out.right_hand_target);
     Put<3>(st->hand_target_left(), out.left_hand_target);
     // The box: measured through the hands while they hold it (with the estimator's grasp

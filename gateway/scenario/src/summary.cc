@@ -82,6 +82,7 @@ struct StatusSample {
   long contact_state = 0;  // 0 resting, 1 inclining, 2 rotating
   std::array<double, 7> planned_box{};  // position, orientation
   double control_step_us = 0.0, loop_period_us = 0.0;
+  double rotation_error_right = 0.0, rotation_error_left = 0.0;  // pad vs target [rad]
 };
 
 struct Joined {
@@ -280,6 +281,7 @@ const std::vector<std::string>& SummaryPaths() {
         "goals[].error_m", "goals[].error_yaw_rad", "goals[].steps_done",
         "goals_total", "goals_succeeded",
         "balance.max_ps_error_m", "balance.mean_ps_error_m", "balance.waist_shift_x_m",
+        "hands.max_rotation_error_right_rad", "hands.max_rotation_error_left_rad",
         "stepping.steps", "stepping.steps_planned", "stepping.max_hand_error_m",
         "stepping.min_com_margin_m", "stepping.no_support_samples",
         "pivot_contact.rotating_samples", "pivot_contact.floor_contact_fraction",
@@ -425,6 +427,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       for (int k = 0; k < 4; ++k) x.planned_box[3 + k] = s.box_planned_orientation()[k];
       x.control_step_us = s.control_step_us();
       x.loop_period_us = s.loop_period_us();
+      x.rotation_error_right = s.hand_rotation_error_right();
+      x.rotation_error_left = s.hand_rotation_error_left();
       j.status = x;
     } else if (topic == kPlanResultTopic) {
       pivot::control::PlanResult r;
@@ -606,6 +610,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   std::vector<bool> manip;
   std::optional<size_t> motion_end;
   double max_ps = NAN, sum_ps = 0.0, waist = NAN;
+  double max_rot_r = NAN, max_rot_l = NAN;
   size_t n_ps = 0;
   const StatusSample* prev = nullptr;
   for (const Joined* j : rows) {
@@ -634,6 +639,10 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
           (!std::isfinite(waist) || std::abs(st.waist_shift_x) > std::abs(waist))) {
         waist = st.waist_shift_x;
       }
+      for (auto [rot, max_rot] : {std::pair{st.rotation_error_right, &max_rot_r},
+                                  std::pair{st.rotation_error_left, &max_rot_l}}) {
+        if (std::isfinite(rot)) *max_rot = std::isfinite(*max_rot) ? std::max(*max_rot, rot) : rot;
+      }
     }
     prev = &st;
   }
@@ -646,6 +655,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   s["balance"] = {{"max_ps_error_m", Num(max_ps)},
                   {"mean_ps_error_m", n_ps ? Num(sum_ps / static_cast<double>(n_ps)) : json(nullptr)},
                   {"waist_shift_x_m", Num(waist)}};
+  s["hands"] = {{"max_rotation_error_right_rad", Num(max_rot_r)},
+                {"max_rotation_error_left_rad", Num(max_rot_l)}};
 
   // ---- kinematic figures: stepping hands, CoM margin, grasp-offset truth ----
   std::unique_ptr<Kinematics> kin;
@@ -872,6 +883,9 @@ std::string SummaryReport(const nlohmann::json& s) {
   }
   o << "  balance              max |p_s error| " << Fmt(At(s, {"balance", "max_ps_error_m"}))
     << " m, waist shift x " << Fmt(At(s, {"balance", "waist_shift_x_m"})) << " m\n";
+  o << "  hands                pad rotation vs target, max over manipulation: right "
+    << Fmt(At(s, {"hands", "max_rotation_error_right_rad"}), 4) << " rad, left "
+    << Fmt(At(s, {"hands", "max_rotation_error_left_rad"}), 4) << " rad\n";
   o << "  stepping             steps " << Fmt(At(s, {"stepping", "steps"})) << ", max hand error "
     << Fmt(At(s, {"stepping", "max_hand_error_m"})) << " m, min CoM margin "
     << Fmt(At(s, {"stepping", "min_com_margin_m"})) << " m\n";

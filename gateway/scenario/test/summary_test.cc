@@ -143,6 +143,12 @@ TEST_F(SummaryTest, Balance) {
   EXPECT_DOUBLE_EQ(b["waist_shift_x_m"].get<double>(), -0.015);
 }
 
+TEST_F(SummaryTest, HandRotationErrorOverManipulation) {
+  const json& h = S()["hands"];  // 0.9 outside manipulation is left out
+  EXPECT_DOUBLE_EQ(h["max_rotation_error_right_rad"].get<double>(), 0.12);
+  EXPECT_DOUBLE_EQ(h["max_rotation_error_left_rad"].get<double>(), 0.02);
+}
+
 TEST_F(SummaryTest, SteppingHandsAndComMargin) {
   const json& st = S()["stepping"];
   EXPECT_EQ(st["steps"], 1);
@@ -411,6 +417,7 @@ TEST(Summary, EmptyRecordingGivesNullsNotErrors) {
   EXPECT_TRUE(s["box"]["final"][0].is_null());
   EXPECT_TRUE(s["contact_force"]["right"]["settle_time_s"].is_null());
   EXPECT_TRUE(s["balance"]["max_ps_error_m"].is_null());
+  EXPECT_TRUE(s["hands"]["max_rotation_error_right_rad"].is_null());
   EXPECT_TRUE(s["stepping"]["steps"].is_null());
   EXPECT_TRUE(s["stepping"]["max_hand_error_m"].is_null());
   EXPECT_EQ(s["pivot_contact"]["rotating_samples"], 0);

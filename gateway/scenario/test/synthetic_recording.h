@@ -241,9 +241,13 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     if (manip) {
       st.p_s(k == 200 ? std::array<double, 2>{0.023, 0.004} : std::array<double, 2>{0.021, 0.0});
       st.waist_shift({k == 150 ? -0.015 : 0.01, 0.0, 0.0});
+      st.hand_rotation_error_right(k == 210 ? 0.12 : 0.01);
+      st.hand_rotation_error_left(0.02);
     } else {
       st.p_s({0.3, 0.3});          // ignored outside manipulation
       st.waist_shift({0.5, 0.0, 0.0});
+      st.hand_rotation_error_right(0.9);
+      st.hand_rotation_error_left(0.9);
     }
     if (opt.nan_values && k == 140) st.p_s({std::nan(""), 0.0});
     st.contact_state(Rotating(k) ? 2 : 0);

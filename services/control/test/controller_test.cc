@@ -26,6 +26,8 @@ struct RunStats {
   double max_ps_error = 0.0;
   double max_hand_error_manip = 0.0;
   double max_hand_error_step = 0.0;
+  double max_rotation_error_manip = 0.0;  // [rad] pads vs their targets, either hand
+  double rotation_error_at_grasp = -1.0;  // [rad] at the first manipulation tick
   double min_com_margin_step = 1.0;
   double max_abs_waist_offset_x = 0.0;
   double max_odometry_error = 0.0;
@@ -127,6 +129,9 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
       r.max_load_desired = std::max(r.max_load_desired, out.vertical_load_desired);
       ++manip_n;
       r.max_hand_error_manip = std::max({r.max_hand_error_manip, out.right_hand_error, out.left_hand_error});
+      const double rot = std::max(out.right_hand_rotation_error, out.left_hand_rotation_error);
+      if (r.rotation_error_at_grasp < 0.0) r.rotation_error_at_grasp = rot;
+      r.max_rotation_error_manip = std::max(r.max_rotation_error_manip, rot);
       // p_s error once the balance loop has had a moment after the grasp (0.5 s).
       if (out.sequence_time > 0.5) r.max_ps_error = std::max(r.max_ps_error, (out.p_s - out.p_s_desired).norm());
     }
@@ -180,6 +185,13 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
   EXPECT_LT(r.max_ps_error, 0.01);         // p_s held at the support centre
   EXPECT_LT(r.max_hand_error_manip, 0.005);
   EXPECT_LT(r.max_hand_error_step, 0.005); // hands held on the box while stepping
+  // The pads' orientation: on target once grasped; off by the arms' reach limit in the sideways
+  // inclines (README "Known limits": 12.7 deg in the Bullet scene), bounded here so that it
+  // does not grow unnoticed.
+  std::printf("pad rotation vs target: %.2f deg at the first manipulation tick, %.2f deg at most\n",
+              r.rotation_error_at_grasp * 180 / M_PI, r.max_rotation_error_manip * 180 / M_PI);
+  EXPECT_LT(r.rotation_error_at_grasp, 0.02);
+  EXPECT_LT(r.max_rotation_error_manip, 0.3);
   EXPECT_GT(r.min_com_margin_step, 0.01);
   EXPECT_GT(r.max_abs_waist_offset_x, 0.003);  // the hand loads did require a waist shift
   EXPECT_EQ(r.steps_done, 1);

@@ -42,6 +42,9 @@
 //                                     the force is back in the band for 0.2 s
 //   balance.max_ps_error_m, balance.mean_ps_error_m   |p_s - p_s_desired| over MANIPULATE
 //   balance.waist_shift_x_m           waist_shift[0] of largest magnitude during MANIPULATE (signed)
+//   hands.max_rotation_error_{right,left}_rad   ControlStatus.hand_rotation_error_* (measured pad
+//                                     orientation vs the controller's target) over MANIPULATE: a pad
+//                                     turned against its face tilts the box in the grasp
 //   stepping.steps, stepping.steps_planned            last status steps_done / steps_planned
 //   stepping.max_hand_error_m         per run of consecutive PHASE_STEP samples: hand pad positions
 //                                     (FK r_hand_contact / l_hand_contact at truth base pose + state q)

@@ -242,6 +242,12 @@ struct ControllerOutputs {
   double right_hand_error = 0.0;
   double left_hand_error = 0.0;
   double ik_hand_error = 0.0;
+  // Measured pad orientation vs target, the angle of R_target^T R_pad [rad]. A pad turned
+  // against its face tilts the box in the grasp (the faces' orientation is held only weakly by
+  // the IK, WholeBodyIkOptions::hand_orientation_weight, so this is where the arms' reach
+  // shows first: README "Known limits").
+  double right_hand_rotation_error = 0.0;
+  double left_hand_rotation_error = 0.0;
   Eigen::Vector3d right_hand_target = Eigen::Vector3d::Zero();
   Eigen::Vector3d left_hand_target = Eigen::Vector3d::Zero();
   // Box.
