@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
   const int n = static_cast<int>(std::lround(seconds / pivot::sim::kControlPeriod));
   const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
   double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
+  double max_rot_r = 0.0, max_rot_l = 0.0;  // pads vs their targets in manipulation [rad]
   std::vector<double> ps_by_seg, ps_at_seg;  // max |p_s error| per segment and when
   double motion_end = -1.0, in_band_since = -1.0, recover_r = -1.0, recover_l = -1.0, band_l = -1.0;
   const auto w0 = std::chrono::steady_clock::now();
@@ -181,6 +182,8 @@ int main(int argc, char** argv) {
         if (e > ps_by_seg[i]) ps_by_seg[i] = e, ps_at_seg[i] = sample.stamp;
       }
       min_force = std::min(min_force, std::min(o.right_force, o.left_force));
+      max_rot_r = std::max(max_rot_r, o.right_hand_rotation_error);
+      max_rot_l = std::max(max_rot_l, o.left_hand_rotation_error);
     }
     if (k % every == 0 || o.phase == pivot::control::Phase::kFault) {
       const auto& b = truth.box;
@@ -266,6 +269,8 @@ int main(int argc, char** argv) {
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.x(),
               loop_ptr->controller().trajectory().segments().back().end_pose.translation.y(), max_ps,
               min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist, recover_r, recover_l);
+  std::printf("max pad rotation vs target in manipulation: right %.2f deg, left %.2f deg\n",
+              max_rot_r * 180 / M_PI, max_rot_l * 180 / M_PI);
   std::printf("max |p_s error| by segment:");
   for (std::size_t i = 0; i < ps_by_seg.size(); ++i) std::printf(" %zu:%.4f@%.2f", i, ps_by_seg[i], ps_at_seg[i]);
   std::printf("\n");
