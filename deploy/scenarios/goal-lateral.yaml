@@ -24,7 +24,11 @@
 # more than 16 deg off its heading (to the middle of the cycle's yaw range): the run took
 # another course and ABORTED in cycle 7 on a grasp that never settled, 4.6 cm / 0.03 rad off by
 # truth; in cycle 6 the incline back had left the box 6 deg tilted in the grasp, which the
-# levelled rest measurement does not see.
+# levelled rest measurement does not see. 23 Dec (7e413a7), three runs of one binary: SUCCEEDED
+# 1.41 cm / 0.008 rad, SUCCEEDED 2.16 cm / 0.001 rad (outside the bound) and ABORTED 18 cm: goal
+# runs do not repeat exactly (operator_gateway README), these runs part at the first swing of
+# the first cycle's step. The pads turn up to 0.26 / 0.32 rad against their targets (summary
+# `hands`): the arms are out of reach in the turned stances (control README, known limits).
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}

@@ -6,7 +6,10 @@
 # gait can only do by swinging a corner back into the robot's legs. So the goal asks for
 # 6 cm: the planner then takes the two-primitive turn (first about near_left, which moves the
 # box away from the robot; the other order tipped the robot over at 16 s), and the controller's
-# follow step moves the robot after it.
+# follow step moves the robot after it. With the default 2 cm (tried 23 Dec) the planner's first
+# plan parks (forward 9 cm, turn, back 9 cm); after the forward cycle the replan is refused
+# (target behind the near face). Letting replans walk back (not kept: pivot_geometry README)
+# ended in cycle 2 with the box caught on the robot and toppled.
 name: goal-turn-in-place
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
