@@ -175,6 +175,14 @@ std::optional<size_t> FirstHold(const std::vector<double>& t, const std::vector<
   return std::nullopt;
 }
 
+// Running max / min that start from NaN (nothing seen) and skip non-finite values.
+void KeepMax(double v, double* m) {
+  if (std::isfinite(v)) *m = std::isfinite(*m) ? std::max(*m, v) : v;
+}
+void KeepMin(double v, double* m) {
+  if (std::isfinite(v)) *m = std::isfinite(*m) ? std::min(*m, v) : v;
+}
+
 // Nearest-rank percentile, q in (0, 1]; NaN for no values.
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
@@ -630,8 +638,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
     }
     if (is_manip) {
       const double e = st.ps_error.norm();
+      KeepMax(e, &max_ps);
       if (std::isfinite(e)) {
-        max_ps = std::isfinite(max_ps) ? std::max(max_ps, e) : e;
         sum_ps += e;
         ++n_ps;
       }
@@ -639,10 +647,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
           (!std::isfinite(waist) || std::abs(st.waist_shift_x) > std::abs(waist))) {
         waist = st.waist_shift_x;
       }
-      for (auto [rot, max_rot] : {std::pair{st.rotation_error_right, &max_rot_r},
-                                  std::pair{st.rotation_error_left, &max_rot_l}}) {
-        if (std::isfinite(rot)) *max_rot = std::isfinite(*max_rot) ? std::max(*max_rot, rot) : rot;
-      }
+      KeepMax(st.rotation_error_right, &max_rot_r);
+      KeepMax(st.rotation_error_left, &max_rot_l);
     }
     prev = &st;
   }
@@ -711,7 +717,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
         have_ref = true;
       }
       const double e = std::max((pr - ref_r).norm(), (pl - ref_l).norm());
-      if (std::isfinite(e)) max_hand = std::isfinite(max_hand) ? std::max(max_hand, e) : e;
+      KeepMax(e, &max_hand);
       // Support: world-vertical ankle force.
       const double fz_r = (kin->Pose(kin->r_ankle()).linear() * j->state->force[2]).z();
       const double fz_l = (kin->Pose(kin->l_ankle()).linear() * j->state->force[3]).z();
@@ -723,10 +729,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
         continue;
       }
       poly.Build();
-      const double margin = poly.Margin(j->truth->com.head<2>());
-      if (std::isfinite(margin)) {
-        min_margin = std::isfinite(min_margin) ? std::min(min_margin, margin) : margin;
-      }
+      KeepMin(poly.Margin(j->truth->com.head<2>()), &min_margin);
     }
   }
   s["stepping"] = {

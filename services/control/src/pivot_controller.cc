@@ -871,9 +871,9 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
   out->right_hand_error = (pad_r.translation() - targets_.right_hand.translation()).norm();
   out->left_hand_error = (pad_l.translation() - targets_.left_hand.translation()).norm();
   out->right_hand_rotation_error =
-      Eigen::AngleAxisd(targets_.right_hand.linear().transpose() * pad_r.linear()).angle();
+      robot_model::RotationError(targets_.right_hand.linear(), pad_r.linear()).norm();
   out->left_hand_rotation_error =
-      Eigen::AngleAxisd(targets_.left_hand.linear().transpose() * pad_l.linear()).angle();
+      robot_model::RotationError(targets_.left_hand.linear(), pad_l.linear()).norm();
   out->box_planned = has_plan_ ? trajectory_.PoseAt(seq_t_) : BoxPose3();
   out->box_estimate_error =
       in.box_estimate_valid && in.box_estimate.matrix().allFinite()

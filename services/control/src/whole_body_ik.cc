@@ -10,14 +10,9 @@ namespace pivot::control {
 using robot_model::ConfigVector;
 using robot_model::kNumJoints;
 using robot_model::kNv;
+using robot_model::RotationError;
 
 namespace {
-
-// Rotation vector of R_target * R^T (world axes): the angular velocity that closes the error.
-Eigen::Vector3d RotationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
-  const Eigen::AngleAxisd aa(target * current.transpose());
-  return aa.angle() * aa.axis();
-}
 
 bool Finite(const Eigen::Isometry3d& x) { return x.matrix().allFinite(); }
 

@@ -31,9 +31,8 @@ TargetError Linearise(const Model& model, const std::vector<IkTarget>& targets, 
     worst.position = std::max(worst.position, ep.norm());
     Eigen::Vector3d eo = Eigen::Vector3d::Zero();
     if (t.orientation == IkTarget::Orientation::kFull) {
-      const Eigen::AngleAxisd aa(t.rotation * x.linear().transpose());
-      eo = aa.angle() * aa.axis();
-      worst.orientation = std::max(worst.orientation, std::abs(aa.angle()));
+      eo = RotationError(t.rotation, x.linear());
+      worst.orientation = std::max(worst.orientation, eo.norm());
     } else if (t.orientation == IkTarget::Orientation::kAxis) {
       eo = t.world_axis - x.linear() * t.local_axis;
       worst.orientation = std::max(worst.orientation, eo.norm());

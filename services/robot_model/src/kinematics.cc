@@ -108,6 +108,11 @@ const Eigen::Isometry3d& FramePose(const Model&, const Data& data, int frame) {
   return data.frame_pose[frame];
 }
 
+Eigen::Vector3d RotationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
+  const Eigen::AngleAxisd aa(target * current.transpose());
+  return aa.angle() * aa.axis();
+}
+
 void FrameJacobian(const Model& model, const Data& data, int frame, Matrix6x36* J_out) {
   Matrix6x36& J = *J_out;
   J.setZero();

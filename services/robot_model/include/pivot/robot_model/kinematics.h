@@ -46,6 +46,10 @@ void Integrate(const ConfigVector& q, const VelocityVector& v, double dt, Config
 // orientation). With Model::HalfSitting() this is the standard starting pose.
 ConfigVector StandingConfiguration(const Model& model, const JointVector& joints);
 
+// Rotation vector of R_target R^T (world axes): the angular velocity that closes the error. Its
+// norm is the angle between the two orientations. Allocation-free.
+Eigen::Vector3d RotationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current);
+
 // Computes every body pose, frame pose, body CoM, subtree mass/CoM/inertia and the total CoM.
 void ForwardKinematics(const Model& model, const ConfigVector& q, Data* data);
 
