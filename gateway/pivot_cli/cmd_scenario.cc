@@ -55,6 +55,11 @@ std::string Num(double v) {
 // plan has arrived (about 1 s of wall time at RTF 2), fixed so that a lockstep scene repeats
 // exactly. Until then the robot stands.
 constexpr double kPlanStartTime = 5.0;
+// A goal scene's first goal goes out this much sim time earlier: operator_gateway makes a
+// goal's first plan from the status at the next grid point after the goal arrives (0.5 s,
+// ExecutiveOptions::plan_start_grid_s), so from the robot as it stands at kPlanStartTime, as a
+// sequence scene's plan starts.
+constexpr double kFirstGoalLead = 0.25;
 
 // Where a scene's processes live: its private domain, the robot name (`pivot --robot NAME
 // scenario ...`: several scenes may share a domain, one robot each) and the profile given to
@@ -363,12 +368,12 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     argv.insert(argv.end(), {"move", Num(g.target[0]), Num(g.target[1]), Num(g.target[2]), "--tolerance",
                              Num(g.position_tolerance), "--yaw-tolerance", Num(g.yaw_tolerance), "--id",
                              goal_ids[i], "--answer-timeout", "60"});
-    // On the sim clock, so that a lockstep goal scene repeats: the first goal when a sequence
-    // scene's plan would start; a next one on the whole 2 s at least 4 s after the previous
+    // On the sim clock, so that a lockstep goal scene repeats: the first goal kFirstGoalLead
+    // before a sequence scene's plan would start; a next one on the whole 2 s at least 4 s after the previous
     // goal's last plan finished (when that goal succeeded: its last plan's DONE is a fixed step of
     // the run), else at least 1 s after the runner saw the previous goal end (a rejected or
     // aborted goal has no such anchor; that send time follows the wall clock).
-    double at = kPlanStartTime;
+    double at = kPlanStartTime - kFirstGoalLead;
     if (g.preempt_at > 0.0) {
       at = g.preempt_at;
     } else if (i > 0) {

@@ -182,10 +182,10 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
   }
   finish_cycle_ = false;
   state_ = State::kNone;
-  StartGoal(wall_s, out);
+  StartGoal(wall_s, true, out);
 }
 
-void Executive::StartGoal(double wall_s, Actions* out) {
+void Executive::StartGoal(double wall_s, bool on_arrival, Actions* out) {
   if (WithinTolerance()) {
     Succeed(out);
     return;
@@ -199,7 +199,26 @@ void Executive::StartGoal(double wall_s, Actions* out) {
     held_ = false;
     return;
   }
-  PlanCycle(wall_s, out);
+  PlanAtGridPoint(wall_s, on_arrival, out);
+}
+
+void Executive::PlanAtGridPoint(double wall_s, bool strictly_after, Actions* out) {
+  const double grid = options_.plan_start_grid_s;
+  if (!have_status_ || grid <= 0.0) {
+    PlanCycle(wall_s, out);
+    return;
+  }
+  // A goal sent on the sim clock (`pivot move --at 5`) arrives a few steps after that time,
+  // at a wall-clock-dependent one: the next grid point strictly after the latest status is
+  // the same in every run, where rounding up would give 5.0 or 5.5. A cycle's DONE or the idle
+  // after a reset is a fixed step of the run, and the status at a grid point always reaches the
+  // executive (operator_gateway_main): there, a status on the grid point is the one.
+  const double k = strictly_after ? std::floor(status_.stamp / grid + 1e-9) + 1.0
+                                  : std::ceil(status_.stamp / grid - 1e-9);
+  grid_stamp_ = k * grid;
+  state_ = State::kAwaitGrid;
+  state_wall_ = wall_s;
+  if (status_.stamp >= grid_stamp_ - 1e-9) PlanCycle(wall_s, out);  // this status is on the grid
 }
 
 void Executive::PlanCycle(double wall_s, Actions* out) {
@@ -323,7 +342,13 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
       // hit the plan that follows (command and plan travel on different topics).
       if (s.phase == Phase::kIdle && s.stamp >= reset_stamp_ + kResetSettleSim &&
           wall_s - state_wall_ >= kResetSettleWall)
+        PlanAtGridPoint(wall_s, false, out);
+      break;
+    case State::kAwaitGrid:
+      if (s.stamp >= grid_stamp_ - 1e-9) {
         PlanCycle(wall_s, out);
+        return;
+      }
       break;
     case State::kAwaitResult:
       // The controller runs only plans it accepted, so its status naming our plan is an answer
@@ -359,11 +384,11 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         state_ = State::kNone;
         if (finish_cycle_) {  // the preempted goal's cycle is over: the new goal starts here
           finish_cycle_ = false;
-          StartGoal(wall_s, out);
+          StartGoal(wall_s, false, out);
           return;
         }
         items_done_ += static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps);
-        PlanCycle(wall_s, out);
+        PlanAtGridPoint(wall_s, false, out);
         return;
       }
       break;
@@ -457,6 +482,14 @@ void Executive::OnWallTick(double wall_s, Actions* out) {
         Abort(Fmt("the controller's status went silent for %.1f s of wall time while it ran the plan",
                   wall_s - std::max(status_wall_, state_wall_)),
               true, out);
+        return;
+      }
+      break;
+    case State::kAwaitGrid:
+      if (wall_s - std::max(status_wall_, state_wall_) > options_.status_silence_wall_s) {
+        Abort(Fmt("the controller's status went silent for %.1f s of wall time before the next plan",
+                  wall_s - std::max(status_wall_, state_wall_)),
+              false, out);
         return;
       }
       break;

@@ -21,7 +21,8 @@
 // dropped and counted (heartbeat counter `undecodable_samples`), never thrown into Fast DDS.
 //
 // Threads: DDS listener threads only copy what arrives into an inbox (a FIFO for goals, cancels
-// and plan results; one latest-value slot each for status and robot stamp) and wake the
+// and plan results; one latest-value slot each for status and robot stamp, and one for the
+// first status at or after each plan grid point, which plans are made from) and wake the
 // executive thread (Run), which owns the Executive, plans (about 1 ms, at most ~100 ms) and
 // writes every answer. Nothing blocks a listener thread.
 #include <CLI/CLI.hpp>
@@ -78,7 +79,8 @@ using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer, EStopEv
 class OperatorGateway : public Service {
  public:
   OperatorGateway(og::GatewayModel model, og::ExecutiveOptions options, pg::FloorPose box)
-      : executive_(std::move(model), std::move(options), box), t0_(Clock::now()) {}
+      : grid_s_(options.plan_start_grid_s), executive_(std::move(model), std::move(options), box),
+        t0_(Clock::now()) {}
 
   void OnConfigure(ServiceContext& context) override {
     auto& node = context.node;
@@ -106,6 +108,13 @@ class OperatorGateway : public Service {
           og::ControlSnapshot snap = og::FromIdl(s);  // outside the lock
           {
             std::lock_guard<std::mutex> lock(mutex_);
+            // The first status at or after each plan grid point is kept apart from the
+            // latest-value slot: plans are made from it (ExecutiveOptions::plan_start_grid_s).
+            if (grid_s_ > 0.0 && std::floor(snap.stamp / grid_s_ + 1e-9) != std::floor(last_stamp_ / grid_s_ + 1e-9)) {
+              grid_status_ = snap;
+              grid_fresh_ = true;
+            }
+            last_stamp_ = snap.stamp;
             status_ = std::move(snap);
             status_fresh_ = true;
           }
@@ -130,9 +139,9 @@ class OperatorGateway : public Service {
 
   int Run(ServiceContext& context) override {
     std::deque<Event> events;
-    og::ControlSnapshot status;
+    og::ControlSnapshot status, grid_status;
     while (!context.stop.stop_requested()) {
-      bool have_status = false;
+      bool have_status = false, have_grid_status = false;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         cv_.wait_for(lock, std::chrono::milliseconds(50),
@@ -142,6 +151,12 @@ class OperatorGateway : public Service {
           status = status_;
           status_fresh_ = false;
           have_status = true;
+        }
+        if (grid_fresh_) {
+          grid_status = grid_status_;
+          grid_fresh_ = false;
+          // The executive sees statuses in order; the latest is the grid one most of the time.
+          have_grid_status = grid_status.stamp < status.stamp;
         }
       }
       context.loop.BeginCycle();
@@ -175,6 +190,7 @@ class OperatorGateway : public Service {
         // seconds on a loaded machine, and an operator (or a test) wants to know when it is done.
         if (!controller_heard_) spdlog::info("pivot/control/status: controller heard (t {:.3f})", status.stamp);
         controller_heard_ = true;
+        if (have_grid_status) executive_.OnStatus(grid_status, Wall(), &actions);
         executive_.OnStatus(status, Wall(), &actions);
       }
       // The robot's latest stamp is taken just before the wall-clock checks, with the wall time
@@ -298,6 +314,7 @@ class OperatorGateway : public Service {
     }
   }
 
+  double grid_s_;  // ExecutiveOptions::plan_start_grid_s
   og::Executive executive_;
   Clock::time_point t0_;
   Writer<api::GoalStatePubSubType>* state_writer_ = nullptr;
@@ -320,6 +337,9 @@ class OperatorGateway : public Service {
   std::deque<Event> inbox_;
   og::ControlSnapshot status_;
   bool status_fresh_ = false;
+  og::ControlSnapshot grid_status_;  // the first status at or after the latest grid point
+  bool grid_fresh_ = false;
+  double last_stamp_ = -1.0;
   bool controller_heard_ = false;  // Run's thread only
   double robot_stamp_ = 0.0;
   double robot_arrival_ = 0.0;  // Wall() when robot_stamp_ arrived

@@ -45,6 +45,7 @@ class FakeMesh {
     s.plan_id = plan_id;
     s.message = message;
     s.segment_index = segment;
+    s.base_x = base_x_;
     s.base_z = base_z_;
     s.box_planned = box_;
     og::Actions a;
@@ -52,6 +53,20 @@ class FakeMesh {
     exec_.OnRobotStamp(t_, wall_, &a);
     exec_.OnWallTick(wall_, &a);
     Take(a);
+  }
+
+  // Statuses until the executive writes a plan, at most 0.5 s of them (plans are made at the
+  // 0.5 s grid points, ExecutiveOptions::plan_start_grid_s).
+  void StatusUntilPlan(Phase phase, const std::string& plan_id) {
+    const std::size_t n = plans_.size();
+    for (int i = 0; i <= 100 && plans_.size() == n && exec_.tracker().active(); ++i) Status(phase, plan_id);
+  }
+
+  // A goal to an idle controller, and the idle statuses until its first plan (made at the
+  // next grid point).
+  void GoalPlanned(const std::string& id, double x, double y, double yaw) {
+    Goal(id, x, y, yaw);
+    StatusUntilPlan(Phase::kIdle, "");
   }
 
   void Goal(const std::string& id, double x, double y, double yaw) {
@@ -100,6 +115,7 @@ class FakeMesh {
     }
     box_ = ans.predicted_final;
     for (int i = 0; i < 5; ++i) Status(Phase::kDone, p.plan_id);
+    StatusUntilPlan(Phase::kDone, p.plan_id);
     return true;
   }
 
@@ -113,7 +129,7 @@ class FakeMesh {
     return s;
   }
 
-  double t_ = 5.0, wall_ = 0.0, base_z_ = 0.62;
+  double t_ = 5.0, wall_ = 0.0, base_x_ = 0.0, base_z_ = 0.62;
   pg::FloorPose box_{0.38, 0.0, 0.0};
 
  private:
@@ -129,7 +145,7 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
   EXPECT_STREQ(m.exec().box_source(), "configured");  // nothing measured or planned yet
-  m.Goal("ahead", 0.88, 0.0, 0.0);
+  m.GoalPlanned("ahead", 0.88, 0.0, 0.0);
   ASSERT_EQ(m.plans().size(), 1u);
   EXPECT_TRUE(m.commands().empty());  // an idle controller needs no reset
   int cycles = 0;
@@ -166,7 +182,7 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
 TEST(Executive, SlipIsCorrectedByReplanning) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("slippy", 0.88, 0.0, 0.0);
+  m.GoalPlanned("slippy", 0.88, 0.0, 0.0);
   int cycles = 0;
   while (m.exec().tracker().active() && cycles < 40) {
     ASSERT_TRUE(m.RunLatestPlan(-0.01));  // every cycle ends 1 cm short of its prediction
@@ -174,6 +190,66 @@ TEST(Executive, SlipIsCorrectedByReplanning) {
   }
   ASSERT_EQ(m.updates().back().status, GoalStatus::kSucceeded) << m.updates().back().reason;
   EXPECT_NEAR(m.exec().box_pose().x, 0.88, 0.02);
+}
+
+// The waist pose in the status drifts while the robot stands; a goal arriving anywhere between
+// two grid points gets the plan made from the status at the next one, so the same plan.
+TEST(Executive, PlansAreMadeFromTheStatusAtTheNextGridPoint) {
+  std::vector<og::PlanRequest> first_plans;
+  for (const int arrival : {3, 40, 99}) {
+    FakeMesh m;
+    for (int i = 0; i < arrival; ++i) {
+      m.base_x_ = 1e-4 * i;
+      m.Status(Phase::kIdle, "");
+    }
+    m.Goal("drift", 0.88, 0.0, 0.0);
+    EXPECT_TRUE(m.plans().empty()) << "planned off the grid, on the status at " << m.t_;
+    for (int i = arrival; m.plans().empty() && i < 200; ++i) {
+      m.base_x_ = 1e-4 * i;
+      m.Status(Phase::kIdle, "");
+    }
+    ASSERT_EQ(m.plans().size(), 1u);
+    EXPECT_NEAR(m.t_, 5.5, 1e-9) << "the plan is made at the status at the grid point";
+    EXPECT_NEAR(m.plans()[0].start_time, 6.0, 1e-9);
+    first_plans.push_back(m.plans()[0]);
+  }
+  for (std::size_t k = 1; k < first_plans.size(); ++k) {
+    ASSERT_EQ(first_plans[k].items.size(), first_plans[0].items.size());
+    for (std::size_t i = 0; i < first_plans[0].items.size(); ++i) {
+      const auto& a = first_plans[0].items[i];
+      const auto& b = first_plans[k].items[i];
+      EXPECT_EQ(a.type, b.type);
+      EXPECT_EQ(a.distance_m, b.distance_m) << "item " << i;
+      EXPECT_EQ(a.angle_rad, b.angle_rad) << "item " << i;
+    }
+  }
+  {
+    // The latest status on a grid point (a goal sent with `pivot move --at 5.5` arrives after
+    // it or a few statuses later): the next grid point, 6.0, in both cases.
+    FakeMesh m;
+    for (int i = 0; i < 100; ++i) m.Status(Phase::kIdle, "");
+    ASSERT_NEAR(m.t_, 5.5, 1e-9);
+    m.Goal("on-grid", 0.88, 0.0, 0.0);
+    EXPECT_TRUE(m.plans().empty());
+    m.StatusUntilPlan(Phase::kIdle, "");
+    ASSERT_EQ(m.plans().size(), 1u);
+    EXPECT_NEAR(m.t_, 6.0, 1e-9);
+  }
+  // With the grid off the plan is made at once from the latest status.
+  auto o = FakeMesh::Options();
+  o.plan_start_grid_s = 0.0;
+  og::Executive e(og::GatewayModel(), o, pg::FloorPose{0.38, 0.0, 0.0});
+  og::Actions a;
+  og::ControlSnapshot st;
+  st.stamp = 5.123;
+  st.base_z = 0.62;
+  e.OnStatus(st, 0.0, &a);
+  og::GoalRequest g;
+  g.goal_id = "now";
+  g.target = pg::FloorPose{0.88, 0.0, 0.0};
+  e.OnGoal(g, 0.0, &a);
+  ASSERT_EQ(a.plans.size(), 1u);
+  EXPECT_NEAR(a.plans[0].start_time, 5.323, 1e-9);
 }
 
 TEST(Executive, AlreadyThereSucceedsAtOnce) {
@@ -196,7 +272,7 @@ TEST(Executive, BadGoalChangesNothing) {
 TEST(Executive, CancelHoldsThenTheNextGoalResetsFirst) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("a", 0.88, 0.0, 0.0);
+  m.GoalPlanned("a", 0.88, 0.0, 0.0);
   const std::string plan_a = m.AcceptLatestPlan();
   for (int i = 0; i < 50; ++i) m.Status(Phase::kManipulate, plan_a, 1);
   m.Cancel("a");
@@ -212,14 +288,16 @@ TEST(Executive, CancelHoldsThenTheNextGoalResetsFirst) {
   ASSERT_EQ(m.commands().size(), 2u);
   EXPECT_EQ(m.commands()[1].kind, og::CommandKind::kReset);
   EXPECT_EQ(m.plans().size(), plans);
-  for (int i = 0; i < 100; ++i) m.Status(Phase::kIdle, plan_a);
+  for (int i = 0; i < 50; ++i) m.Status(Phase::kIdle, plan_a);
+  EXPECT_EQ(m.plans().size(), plans) << "idle for 0.25 s after the reset, then the next grid point";
+  m.StatusUntilPlan(Phase::kIdle, plan_a);
   EXPECT_EQ(m.plans().size(), plans + 1);
 }
 
 TEST(Executive, PreemptionCancelsFinishesTheCycleAndRunsTheNewGoal) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("first", 0.88, 0.0, 0.0);
+  m.GoalPlanned("first", 0.88, 0.0, 0.0);
   const std::string plan1 = m.AcceptLatestPlan();
   for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 0);
   const std::size_t plans_before = m.plans().size();
@@ -239,6 +317,7 @@ TEST(Executive, PreemptionCancelsFinishesTheCycleAndRunsTheNewGoal) {
   for (int i = 0; i < 20; ++i) m.Status(Phase::kManipulate, plan1, 3);
   EXPECT_EQ(m.plans().size(), plans_before) << "no plan for the new goal before the cycle ends";
   for (int i = 0; i < 5; ++i) m.Status(Phase::kDone, plan1);
+  m.StatusUntilPlan(Phase::kDone, plan1);
   ASSERT_EQ(m.plans().size(), plans_before + 1) << "the new goal plans once the controller is DONE";
   EXPECT_TRUE(m.commands().empty()) << "DONE needs no reset";
   int cycles = 0;
@@ -252,7 +331,7 @@ TEST(Executive, PreemptionCancelsFinishesTheCycleAndRunsTheNewGoal) {
 TEST(Executive, ControllerFaultAborts) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("f", 0.88, 0.0, 0.0);
+  m.GoalPlanned("f", 0.88, 0.0, 0.0);
   const std::string plan = m.AcceptLatestPlan();
   for (int i = 0; i < 100; ++i) m.Status(Phase::kGrasp, plan);
   m.Status(Phase::kFault, plan, -1, "grasp did not settle");
@@ -263,7 +342,7 @@ TEST(Executive, ControllerFaultAborts) {
 TEST(Executive, RefusedPlanAborts) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("r", 0.88, 0.0, 0.0);
+  m.GoalPlanned("r", 0.88, 0.0, 0.0);
   og::PlanAnswer ans;
   ans.plan_id = m.plans().back().plan_id;
   ans.accepted = false;
@@ -278,7 +357,7 @@ TEST(Executive, RefusedPlanAborts) {
 TEST(Executive, FallAborts) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("fall", 0.88, 0.0, 0.0);
+  m.GoalPlanned("fall", 0.88, 0.0, 0.0);
   m.base_z_ = 0.2;
   m.Status(Phase::kApproach, m.plans().back().plan_id);
   EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
@@ -288,7 +367,7 @@ TEST(Executive, FallAborts) {
 TEST(Executive, SilentControllerAbortsInSimTime) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("quiet", 0.88, 0.0, 0.0);
+  m.GoalPlanned("quiet", 0.88, 0.0, 0.0);
   const std::string plan = m.AcceptLatestPlan();
   m.Status(Phase::kApproach, plan);
   // The robot's state goes on; the controller's status does not.
@@ -325,7 +404,7 @@ TEST(Executive, TimeLimitAborts) {
 TEST(Executive, ExecutingAtLeastTwiceASecondOfWallTime) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("w", 0.88, 0.0, 0.0);
+  m.GoalPlanned("w", 0.88, 0.0, 0.0);
   const std::string plan = m.AcceptLatestPlan();
   og::Actions a;
   const std::size_t before = m.updates().size();
@@ -393,7 +472,7 @@ TEST(Executive, FirstPlanAnswerWaitsForDiscoveryAndARunningStatusAnswersToo) {
   {
     FakeMesh m;
     m.Status(Phase::kIdle, "");
-    m.Goal("heard-not-matched", 0.88, 0.0, 0.0);
+    m.GoalPlanned("heard-not-matched", 0.88, 0.0, 0.0);
     ASSERT_EQ(m.plans().size(), 1u);
     statuses(m, 5.0, Phase::kIdle, "");  // past plan_answer_timeout_wall_s (3 s), no answer
     ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
@@ -413,20 +492,21 @@ TEST(Executive, FirstPlanAnswerWaitsForDiscoveryAndARunningStatusAnswersToo) {
     // controller's status shows it running our plan: that is the answer.
     FakeMesh m;
     m.Status(Phase::kIdle, "");
-    m.Goal("result-lost", 0.88, 0.0, 0.0);
+    m.GoalPlanned("result-lost", 0.88, 0.0, 0.0);
     ASSERT_EQ(m.plans().size(), 1u);
     const std::string plan = m.plans().back().plan_id;
     statuses(m, 1.0, Phase::kApproach, plan);
     statuses(m, 3.0, Phase::kManipulate, plan);
     ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
     for (int i = 0; i < 5; ++i) m.Status(Phase::kDone, plan);
+    m.StatusUntilPlan(Phase::kDone, plan);
     EXPECT_EQ(m.plans().size(), 2u) << "the cycle did not end into the next plan";
     EXPECT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
   }
   {
     FakeMesh m;
     m.Status(Phase::kIdle, "");
-    m.Goal("never-answered", 0.48, 0.0, 0.0);
+    m.GoalPlanned("never-answered", 0.48, 0.0, 0.0);
     statuses(m, 29.0, Phase::kIdle, "");
     ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
     statuses(m, 2.0, Phase::kIdle, "");
@@ -448,7 +528,7 @@ TEST(Executive, RejectsBadOptions) {
 TEST(Executive, SilentRobotAbortsNamingTheRobot) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("robot-dies", 0.88, 0.0, 0.0);
+  m.GoalPlanned("robot-dies", 0.88, 0.0, 0.0);
   const std::string plan = m.AcceptLatestPlan();
   for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, plan);
   const double last = m.wall_;
@@ -477,7 +557,7 @@ TEST(Executive, SilentRobotAbortsNamingTheRobot) {
 TEST(Executive, EStopAbortsTheGoalAndRefusesGoalsUntilReleased) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");
-  m.Goal("stopped", 0.88, 0.0, 0.0);
+  m.GoalPlanned("stopped", 0.88, 0.0, 0.0);
   const std::string plan = m.AcceptLatestPlan();
   og::Actions a;
   for (int i = 0; i < 10; ++i) m.Status(Phase::kApproach, plan);

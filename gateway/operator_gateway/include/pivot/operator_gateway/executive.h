@@ -111,10 +111,13 @@ struct ExecutiveOptions {
   // A plan starts this much sim time after the latest status, so that a lockstep run repeats
   // (the plan's arrival time over DDS does not). Default 0.2 s.
   double plan_start_delay_s = 0.2;
-  // ... rounded up to a multiple of this [s] (0 = not rounded). The status a goal's first plan
-  // is timed from is the latest one when the goal arrived, whose stamp depends on wall-clock
-  // timing; on a 0.5 s grid a goal sent at a given sim time (`pivot move --at`) starts at the
-  // same sim time in every run, so a lockstep goal run repeats exactly.
+  // ... rounded up to a multiple of this [s] (0 = not rounded), and every plan is made from the
+  // first status at or after a multiple of it (0: from the latest status). The latest status
+  // when a goal arrives, or when the gateway's thread sees a cycle end, depends on wall-clock
+  // timing, and the waist pose and box estimate in it drift by a fraction of a millimetre while
+  // the robot stands, enough to change the first step a plan asks for and so the whole course
+  // of a goal. A plan made from the status at a grid point, started on the grid, makes a
+  // lockstep goal sent at a given sim time (`pivot move --at`) repeat exactly.
   double plan_start_grid_s = 0.5;
   // A goal SUCCEEDS when the estimated box pose is within this fraction of each of its
   // tolerances (else another cycle runs). The pose the hands measure is off the simulator's
@@ -171,8 +174,13 @@ class Executive {
   int cycles() const { return cycle_count_; }
 
  private:
-  enum class State { kNone, kResetting, kAwaitResult, kRunning };
-  void StartGoal(double wall_s, Actions* out);
+  // kAwaitGrid: a plan is due, made from the first status at or after grid_stamp_.
+  enum class State { kNone, kResetting, kAwaitGrid, kAwaitResult, kRunning };
+  // `on_arrival`: called as the goal arrives (not after a preempted cycle's end).
+  void StartGoal(double wall_s, bool on_arrival, Actions* out);
+  // Plans from the first status at or after the next grid point (strictly after the latest
+  // status's stamp if `strictly_after`), now if the latest status is that one.
+  void PlanAtGridPoint(double wall_s, bool strictly_after, Actions* out);
   void PlanCycle(double wall_s, Actions* out);
   void Abort(const std::string& reason, bool hold, Actions* out);
   void Succeed(Actions* out);
@@ -216,6 +224,7 @@ class Executive {
   Cycle cycle_;
   double plan_start_time_ = 0.0;   // start_time of the running cycle's plan
   double reset_stamp_ = 0.0;       // latest status stamp when the reset went out
+  double grid_stamp_ = 0.0;        // kAwaitGrid: the grid point the next plan is made at
   bool seen_active_ = false;       // a status of plan_id_ in a running phase was seen
   std::uint64_t plan_seq_ = 0;
   double last_exec_stamp_ = -1e300;
