@@ -30,9 +30,12 @@
 # the first cycle's step. The pads turn up to 0.26 / 0.32 rad against their targets (summary
 # `hands`): the arms are out of reach in the turned stances (control README, known limits).
 # Since plans are made from the status at a grid point (operator_gateway README), the run
-# repeats: ABORTED in its second cycle on the vertical-load check, 0.317 m / 0.434 rad off
-# by truth, in every run; the waist drops 2 cm at that cycle's start and the robot sways
-# (operator_gateway README, "goal-lateral's second cycle").
+# repeats: it ABORTED in its second cycle (vertical-load check, 0.317 m / 0.434 rad off by
+# truth), the waist dropping 2 cm at the cycle's start and the robot swaying. With the waist
+# height target handed over between plans (operator_gateway README, "goal-lateral's second
+# cycle") it gets through six cycles; the seventh turns the box -22 deg on the spot, which
+# moves it back towards the robot, Bullet pulls it 10 cm back unseen by the hands, and the
+# eighth cycle's grasp does not settle: ABORTED, the box turned 92 deg.
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}

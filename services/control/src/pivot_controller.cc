@@ -282,9 +282,15 @@ void PivotController::Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* l
   *left_sole = initialised_ ? targets_.left_foot : stance_left_;
 }
 
+void PivotController::SetWaistHeightTarget(double waist_height) {
+  start_waist_height_ = waist_height;
+  has_start_waist_height_ = std::isfinite(waist_height);
+}
+
 void PivotController::Reset() {
   // The robot stays where it stands: re-initialisation starts from the current footholds.
   Stance(&stance_right_, &stance_left_);
+  has_start_waist_height_ = false;
   initialised_ = false;
   box_measured_valid_ = false;
   phase_ = Phase::kIdle;
@@ -533,7 +539,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     targets_.track_right_hand = targets_.track_left_hand = true;
     waist0_ = ik_.FramePose(ik_.waist_frame()).translation();
     waist_height_ = waist0_.z();
-    targets_.waist_height = waist_height_;
+    waist_height_from_ = has_start_waist_height_ ? start_waist_height_ : waist_height_;
+    targets_.waist_height = waist_height_from_;
     targets_.heading = Yaw(ik_.FramePose(ik_.waist_frame()).linear());
     UpdateSupport();
     com_nominal_ = support_.Centroid();
@@ -596,6 +603,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       case Phase::kApproach: {
         BoxGrasps(trajectory_.PoseAt(0.0), -o.approach_gap, -o.approach_gap);
         const double s = MinJerk(t_phase_ / o.approach_duration);
+        targets_.waist_height = waist_height_from_ + s * (waist_height_ - waist_height_from_);
         targets_.right_hand = Interpolate(approach_r0_, targets_.right_hand, s);
         targets_.left_hand = Interpolate(approach_l0_, targets_.left_hand, s);
         if (t_phase_ >= o.approach_duration - 1e-9) {

@@ -218,6 +218,46 @@ TEST(PivotController, ReleasesOnlyOnceTheFloorCarriesTheBox) {
   EXPECT_EQ(rested.release_message.find("not resting"), std::string::npos) << rested.release_message;
 }
 
+// The next plan of a goal runs on a fresh controller given the previous one's waist height
+// target, which ends a cycle a few centimetres above the waist: the target comes down to the
+// waist's height along the approach's minimum-jerk profile, not at once; Reset() forgets it.
+TEST(PivotController, TakesOverTheWaistHeightTargetAlongTheApproach) {
+  const auto& m = testing::TheModel();
+  const ControllerOptions o;
+  PivotController c(m, o);
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  std::string why;
+  ASSERT_TRUE(c.LoadPlan(box, FloorPose{0.38, 0.0, 0.0}, pivot_geometry::PaperTable2Sequence(), &why)) << why;
+  testing::KinematicPlant plant(m);
+  const double stand = plant.Sense(c, box, pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0}), 0.62)
+                           .base_pose.translation().z();
+  c.SetWaistHeightTarget(stand + 0.04);
+  c.Start();
+  ControllerOutputs out;
+  const auto box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0});
+  double prev = NAN, max_change = 0.0, first = NAN, at_end = NAN;
+  for (int i = 0; i < 260; ++i) {
+    ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    c.Update(in, &out);
+    plant.Apply(c, out);
+    const double z = c.WaistHeightTarget();
+    if (i == 0) first = z;
+    if (!std::isnan(prev)) max_change = std::max(max_change, std::abs(z - prev));
+    prev = z;
+    if (out.phase == Phase::kApproach) at_end = z;
+  }
+  EXPECT_NEAR(first, stand + 0.04, 1e-3) << "the previous controller's target at the start";
+  EXPECT_NEAR(at_end, stand, 1e-3) << "the waist's own height by the approach's end";
+  // Minimum jerk over approach_duration: at most 1.875 x 4 cm / 200 cycles = 0.375 mm a cycle.
+  EXPECT_LT(max_change, 0.04 * 1.9 * o.dt / o.approach_duration) << "a jump in the waist height target";
+  EXPECT_GT(max_change, 0.0);
+  // Reset: the next initialisation starts from the waist as it stands.
+  c.Reset();
+  const ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+  c.Update(in, &out);
+  EXPECT_NEAR(c.WaistHeightTarget(), in.base_pose.translation().z(), 1e-6);
+}
+
 TEST(PivotController, GraspSettlesOnABoxTheSqueezeDoesNotMove) {
   // The floor holds the box (each pad presses by its own compression): the right hand's
   // impedance law brings its force to f_xd, but the position-controlled left hand's press depth

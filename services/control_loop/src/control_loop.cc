@@ -74,6 +74,7 @@ void ControlLoop::Step(const sim::RobotSample& s, sim::JointTargets* targets, Lo
   st->wrench_left_avg = in_.wrench_left;
   st->base_estimate = in_.base_pose;
   controller_.Stance(&st->right_sole, &st->left_sole);
+  st->waist_height_target = controller_.WaistHeightTarget();
   const auto& segments = controller_.trajectory().segments();
   st->segment_count = static_cast<int>(segments.size());
   st->vertex = -1;

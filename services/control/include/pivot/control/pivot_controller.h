@@ -291,6 +291,17 @@ class PivotController {
   void SetStance(const Eigen::Isometry3d& right_sole, const Eigen::Isometry3d& left_sole);
   // The footholds now: the reference footholds once initialised, else the SetStance ones.
   void Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const;
+  // The waist height target of the controller this one takes over from (its
+  // WaistHeightTarget(); the next plan of a goal). A controller starts with its waist height
+  // target where the waist stands; the previous one's target is ~4 cm higher at the end of a
+  // cycle (the waist is held down by the arms' reach and the CoM task), and releasing that pull
+  // at once dropped the waist 2 cm within 0.2 s: after a 20 deg turning step the robot then
+  // swayed at ~2 Hz (CoM 7.6 cm off its reference in goal-lateral's second cycle) and faulted.
+  // With it, the target goes from this height to the waist's along the approach's
+  // minimum-jerk profile. Not real-time; not concurrently with Update(). Ignored if not
+  // finite; Reset() forgets it.
+  void SetWaistHeightTarget(double waist_height);
+  double WaistHeightTarget() const { return targets_.waist_height; }
 
   // One 5 ms cycle. Real-time (see the file comment).
   void Update(const ControllerInputs& in, ControllerOutputs* out);
@@ -354,6 +365,8 @@ class PivotController {
   robot_model::Data meas_;  // FK of the measured configuration
   robot_model::Data odom_;  // workspace of EstimateBasePose
   Eigen::Isometry3d stance_right_, stance_left_;  // footholds before initialisation
+  double start_waist_height_ = 0.0;                // SetWaistHeightTarget, if finite
+  bool has_start_waist_height_ = false;
   robot_model::ConfigVector q_meas_;
   int f_rwrist_, f_lwrist_;
 
@@ -399,7 +412,8 @@ class PivotController {
   Eigen::Isometry3d approach_r0_, approach_l0_;  // hand poses at the approach start
   Eigen::Isometry3d release_r0_, release_l0_;
   Eigen::Vector3d waist0_ = Eigen::Vector3d::Zero();
-  double waist_height_ = 0.649;
+  double waist_height_ = 0.649;       // waist height target from the approach's end on
+  double waist_height_from_ = 0.649;  // ... and before it (SetWaistHeightTarget's)
   Eigen::Vector2d com_nominal_ = Eigen::Vector2d::Zero();  // support centre (CoM target w/o forces)
   SupportPolygon support_;
   robot_model::JointVector last_command_ = robot_model::JointVector::Zero();
