@@ -478,18 +478,14 @@ void Executive::OnWallTick(double wall_s, Actions* out) {
       }
       break;
     case State::kRunning:
-      if (wall_s - std::max(status_wall_, state_wall_) > options_.status_silence_wall_s) {
-        Abort(Fmt("the controller's status went silent for %.1f s of wall time while it ran the plan",
-                  wall_s - std::max(status_wall_, state_wall_)),
-              true, out);
-        return;
-      }
-      break;
     case State::kAwaitGrid:
-      if (wall_s - std::max(status_wall_, state_wall_) > options_.status_silence_wall_s) {
-        Abort(Fmt("the controller's status went silent for %.1f s of wall time before the next plan",
-                  wall_s - std::max(status_wall_, state_wall_)),
-              false, out);
+      if (const double silent = wall_s - std::max(status_wall_, state_wall_);
+          silent > options_.status_silence_wall_s) {
+        // Running: hold the controller; awaiting the next plan it is idle or done already.
+        const bool running = state_ == State::kRunning;
+        Abort(Fmt("the controller's status went silent for %.1f s of wall time ", silent) +
+                  (running ? "while it ran the plan" : "before the next plan"),
+              running, out);
         return;
       }
       break;

@@ -139,6 +139,20 @@ class FakeMesh {
   std::vector<og::PlanRequest> plans_;
 };
 
+// One status at `stamp` and then the goal `id` to (0.88, 0, 0), on an executive of its own.
+og::Actions StatusThenGoal(og::Executive& e, double stamp, const std::string& id) {
+  og::Actions a;
+  og::ControlSnapshot s;
+  s.stamp = stamp;
+  s.base_z = 0.62;
+  e.OnStatus(s, 0.0, &a);
+  og::GoalRequest g;
+  g.goal_id = id;
+  g.target = pg::FloorPose{0.88, 0.0, 0.0};
+  e.OnGoal(g, 0.0, &a);
+  return a;
+}
+
 }  // namespace
 
 TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
@@ -239,15 +253,7 @@ TEST(Executive, PlansAreMadeFromTheStatusAtTheNextGridPoint) {
   auto o = FakeMesh::Options();
   o.plan_start_grid_s = 0.0;
   og::Executive e(og::GatewayModel(), o, pg::FloorPose{0.38, 0.0, 0.0});
-  og::Actions a;
-  og::ControlSnapshot st;
-  st.stamp = 5.123;
-  st.base_z = 0.62;
-  e.OnStatus(st, 0.0, &a);
-  og::GoalRequest g;
-  g.goal_id = "now";
-  g.target = pg::FloorPose{0.88, 0.0, 0.0};
-  e.OnGoal(g, 0.0, &a);
+  const og::Actions a = StatusThenGoal(e, 5.123, "now");
   ASSERT_EQ(a.plans.size(), 1u);
   EXPECT_NEAR(a.plans[0].start_time, 5.323, 1e-9);
 }
@@ -385,15 +391,9 @@ TEST(Executive, TimeLimitAborts) {
   auto o = FakeMesh::Options();
   o.goal_time_limit_s = 1.0;
   og::Executive e(og::GatewayModel(), o, pg::FloorPose{0.38, 0.0, 0.0});
-  og::Actions a;
+  og::Actions a = StatusThenGoal(e, 1.0, "slow");
   og::ControlSnapshot s;
-  s.stamp = 1.0;
   s.base_z = 0.62;
-  e.OnStatus(s, 0.0, &a);
-  og::GoalRequest g;
-  g.goal_id = "slow";
-  g.target = pg::FloorPose{0.88, 0.0, 0.0};
-  e.OnGoal(g, 0.0, &a);
   s.stamp = 2.5;
   e.OnStatus(s, 0.01, &a);
   ASSERT_FALSE(a.updates.empty());
