@@ -58,8 +58,10 @@ constexpr double kPlanStartTime = 5.0;
 // A goal scene's first goal goes out this much sim time earlier: operator_gateway makes a
 // goal's first plan from the status at the next grid point after the goal arrives (0.5 s,
 // ExecutiveOptions::plan_start_grid_s), so from the robot as it stands at kPlanStartTime, as a
-// sequence scene's plan starts.
-constexpr double kFirstGoalLead = 0.25;
+// sequence scene's plan starts. 0.4 s: the goal may reach the gateway up to 0.4 s of sim time
+// (over 100 ms of wall time at the scenes' RTF of 2-3) after it was sent and still be planned
+// at 5.0 s; a later arrival would be planned at 5.5 s, and the run take another course.
+constexpr double kFirstGoalLead = 0.4;
 
 // Where a scene's processes live: its private domain, the robot name (`pivot --robot NAME
 // scenario ...`: several scenes may share a domain, one robot each) and the profile given to
