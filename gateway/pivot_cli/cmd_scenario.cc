@@ -55,13 +55,15 @@ std::string Num(double v) {
 // plan has arrived (about 1 s of wall time at RTF 2), fixed so that a lockstep scene repeats
 // exactly. Until then the robot stands.
 constexpr double kPlanStartTime = 5.0;
-// A goal scene's first goal goes out this much sim time earlier: operator_gateway makes a
-// goal's first plan from the status at the next grid point after the goal arrives (0.5 s,
-// ExecutiveOptions::plan_start_grid_s), so from the robot as it stands at kPlanStartTime, as a
-// sequence scene's plan starts. 0.4 s: the goal may reach the gateway up to 0.4 s of sim time
-// (over 100 ms of wall time at the scenes' RTF of 2-3) after it was sent and still be planned
-// at 5.0 s; a later arrival would be planned at 5.5 s, and the run take another course.
-constexpr double kFirstGoalLead = 0.4;
+// A goal scene's goals go out this much sim time before a whole second: operator_gateway makes
+// a goal's first plan from the status at the next grid point strictly after the latest status
+// it has when the goal arrives (0.5 s, ExecutiveOptions::plan_start_grid_s), so the first goal
+// is planned from the robot as it stands at kPlanStartTime, as a sequence scene's plan starts.
+// Off the grid on purpose: a goal sent exactly at a grid point is planned there or 0.5 s later,
+// depending on whether the gateway has handled that point's status yet. 0.4 s: the goal may
+// reach the gateway up to 0.4 s of sim time (over 100 ms of wall time at the scenes' RTF of
+// 2-3) after it was sent and still be planned at the same grid point.
+constexpr double kGoalLead = 0.4;
 
 // Where a scene's processes live: its private domain, the robot name (`pivot --robot NAME
 // scenario ...`: several scenes may share a domain, one robot each) and the profile given to
@@ -370,12 +372,13 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     argv.insert(argv.end(), {"move", Num(g.target[0]), Num(g.target[1]), Num(g.target[2]), "--tolerance",
                              Num(g.position_tolerance), "--yaw-tolerance", Num(g.yaw_tolerance), "--id",
                              goal_ids[i], "--answer-timeout", "60"});
-    // On the sim clock, so that a lockstep goal scene repeats: the first goal kFirstGoalLead
-    // before a sequence scene's plan would start; a next one on the whole 2 s at least 4 s after the previous
-    // goal's last plan finished (when that goal succeeded: its last plan's DONE is a fixed step of
-    // the run), else at least 1 s after the runner saw the previous goal end (a rejected or
-    // aborted goal has no such anchor; that send time follows the wall clock).
-    double at = kPlanStartTime - kFirstGoalLead;
+    // On the sim clock, so that a lockstep goal scene repeats: the first goal kGoalLead before
+    // a sequence scene's plan would start; a next one kGoalLead before the whole 2 s at least
+    // 4 s after the previous goal's last plan finished (when that goal succeeded: its last
+    // plan's DONE is a fixed step of the run), else at least 1 s after the runner saw the
+    // previous goal end (a rejected or aborted goal has no such anchor; that send time follows
+    // the wall clock).
+    double at = kPlanStartTime - kGoalLead;
     if (g.preempt_at > 0.0) {
       at = g.preempt_at;
     } else if (i > 0) {
@@ -383,8 +386,9 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
       const std::string& previous = goal_ids[i - 1];
       const bool anchored = goal_exits[i - 1] == 0 && progress.done_stamp >= 0.0 &&
                             progress.done_plan.compare(0, previous.size(), previous) == 0;
-      at = anchored ? 2.0 * std::ceil((progress.done_stamp + 4.0) / 2.0)
-                    : 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0);
+      at = (anchored ? 2.0 * std::ceil((progress.done_stamp + 4.0) / 2.0)
+                     : 2.0 * std::ceil((progress.truth_stamp + 1.0) / 2.0)) -
+           kGoalLead;
       spdlog::debug("goal {}: previous exit {}, last plan done '{}' at {} s, anchored {}", i + 1, goal_exits[i - 1],
                     progress.done_plan, progress.done_stamp, anchored);
     }
