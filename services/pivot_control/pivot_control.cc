@@ -519,7 +519,7 @@ class PivotControl : public Service {
         // The new plan starts where the robot stands now (world frame kept across plans).
         // Taken from the outbox, not from loop_ under plan_mutex_: the loop thread try-locks
         // that one and would skip a cycle, which breaks lockstep repeatability.
-        // So does the waist height target (PivotController::SetWaistHeightTarget says why).
+        // So does the waist height target (PivotController::SetStance says why).
         Eigen::Isometry3d right_sole, left_sole;
         double waist_height = 0.0;
         bool have_stance;
@@ -532,10 +532,7 @@ class PivotControl : public Service {
         }
         fresh = std::make_unique<pivot::control_loop::ControlLoop>(
             *model_, pivot::pivot_control::OptionsForPlan(base_options_, plan));
-        if (have_stance) {
-          fresh->controller().SetStance(right_sole, left_sole);
-          fresh->controller().SetWaistHeightTarget(waist_height);
-        }
+        if (have_stance) fresh->controller().SetStance(right_sole, left_sole, waist_height);
         ok = fresh->LoadPlan(plan.box, plan.initial, plan.steps, &why);
       } catch (const std::exception& e) {
         ok = false;

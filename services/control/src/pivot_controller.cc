@@ -272,9 +272,10 @@ bool PivotController::LoadPlan(const pivot_geometry::BoxGeometry& box,
 }
 
 void PivotController::SetStance(const Eigen::Isometry3d& right_sole,
-                                const Eigen::Isometry3d& left_sole) {
+                                const Eigen::Isometry3d& left_sole, double waist_height_target) {
   stance_right_ = right_sole;
   stance_left_ = left_sole;
+  start_waist_height_ = waist_height_target;
 }
 
 void PivotController::Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const {
@@ -282,15 +283,10 @@ void PivotController::Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* l
   *left_sole = initialised_ ? targets_.left_foot : stance_left_;
 }
 
-void PivotController::SetWaistHeightTarget(double waist_height) {
-  start_waist_height_ = waist_height;
-  has_start_waist_height_ = std::isfinite(waist_height);
-}
-
 void PivotController::Reset() {
   // The robot stays where it stands: re-initialisation starts from the current footholds.
   Stance(&stance_right_, &stance_left_);
-  has_start_waist_height_ = false;
+  start_waist_height_ = std::nan("");
   initialised_ = false;
   box_measured_valid_ = false;
   phase_ = Phase::kIdle;
@@ -539,7 +535,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     targets_.track_right_hand = targets_.track_left_hand = true;
     waist0_ = ik_.FramePose(ik_.waist_frame()).translation();
     waist_height_ = waist0_.z();
-    waist_height_from_ = has_start_waist_height_ ? start_waist_height_ : waist_height_;
+    waist_height_from_ = std::isfinite(start_waist_height_) ? start_waist_height_ : waist_height_;
     targets_.waist_height = waist_height_from_;
     targets_.heading = Yaw(ik_.FramePose(ik_.waist_frame()).linear());
     UpdateSupport();

@@ -231,7 +231,9 @@ TEST(PivotController, TakesOverTheWaistHeightTargetAlongTheApproach) {
   testing::KinematicPlant plant(m);
   const double stand = plant.Sense(c, box, pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0}), 0.62)
                            .base_pose.translation().z();
-  c.SetWaistHeightTarget(stand + 0.04);
+  Eigen::Isometry3d right_sole, left_sole;
+  c.Stance(&right_sole, &left_sole);
+  c.SetStance(right_sole, left_sole, stand + 0.04);
   c.Start();
   ControllerOutputs out;
   const auto box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0});

@@ -252,8 +252,7 @@ int main(int argc, char** argv) {
       }
       if (++cycle > (max_cycles > 0 ? max_cycles : 40) || !plan_goal(m, &steps)) break;
       auto next = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
-      next->controller().SetStance(st.right_sole, st.left_sole);
-      next->controller().SetWaistHeightTarget(st.waist_height_target);
+      next->controller().SetStance(st.right_sole, st.left_sole, st.waist_height_target);
       if (!next->LoadPlan(box, m, steps, &why)) {
         std::printf("plan refused: %s\n", why.c_str());
         break;

@@ -21,7 +21,7 @@
 // sensor orientation used for forces and the static balancing point.
 #pragma once
 
-#include <cmath>  // M_PI in option defaults
+#include <cmath>  // M_PI in option defaults, std::nan
 #include <string>
 #include <vector>
 
@@ -283,24 +283,22 @@ class PivotController {
   void Reset();
   // Begins the sequence at the next Update (kIdle with a plan -> kApproach).
   void Start() { start_requested_ = true; }
-  // The footholds (r_sole, l_sole world poses) the robot stands on before the first Update:
-  // leg odometry and LoadPlan's reach check start from them. Default: half-sitting with the
-  // mid-feet point at the world origin. A controller that takes over from another one (the next
-  // plan of a goal) is given the other's Stance(), so the world frame carries across plans.
-  // Not real-time; not concurrently with Update().
-  void SetStance(const Eigen::Isometry3d& right_sole, const Eigen::Isometry3d& left_sole);
+  // What a controller takes over from the one before it (the next plan of a goal is given the
+  // other's Stance() and WaistHeightTarget()). Not real-time; not concurrently with Update().
+  //  - The footholds (r_sole, l_sole world poses) the robot stands on before the first Update:
+  //    leg odometry and LoadPlan's reach check start from them, and the world frame carries
+  //    across plans. Default: half-sitting with the mid-feet point at the world origin.
+  //  - The waist height target, if finite (default: none; Reset() forgets it). A controller
+  //    starts with its target where the waist stands; the previous one's is ~4 cm higher at the
+  //    end of a cycle (the waist is held down by the arms' reach and the CoM task), and
+  //    releasing that pull at once dropped the waist 2 cm within 0.2 s: after a 20 deg turning
+  //    step the robot then swayed at ~2 Hz (CoM 7.6 cm off its reference in goal-lateral's
+  //    second cycle) and faulted. Given, the target goes from it to the waist's height along
+  //    the approach's minimum-jerk profile.
+  void SetStance(const Eigen::Isometry3d& right_sole, const Eigen::Isometry3d& left_sole,
+                 double waist_height_target = std::nan(""));
   // The footholds now: the reference footholds once initialised, else the SetStance ones.
   void Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const;
-  // The waist height target of the controller this one takes over from (its
-  // WaistHeightTarget(); the next plan of a goal). A controller starts with its waist height
-  // target where the waist stands; the previous one's target is ~4 cm higher at the end of a
-  // cycle (the waist is held down by the arms' reach and the CoM task), and releasing that pull
-  // at once dropped the waist 2 cm within 0.2 s: after a 20 deg turning step the robot then
-  // swayed at ~2 Hz (CoM 7.6 cm off its reference in goal-lateral's second cycle) and faulted.
-  // With it, the target goes from this height to the waist's along the approach's
-  // minimum-jerk profile. Not real-time; not concurrently with Update(). Ignored if not
-  // finite; Reset() forgets it.
-  void SetWaistHeightTarget(double waist_height);
   double WaistHeightTarget() const { return targets_.waist_height; }
 
   // One 5 ms cycle. Real-time (see the file comment).
@@ -365,8 +363,7 @@ class PivotController {
   robot_model::Data meas_;  // FK of the measured configuration
   robot_model::Data odom_;  // workspace of EstimateBasePose
   Eigen::Isometry3d stance_right_, stance_left_;  // footholds before initialisation
-  double start_waist_height_ = 0.0;                // SetWaistHeightTarget, if finite
-  bool has_start_waist_height_ = false;
+  double start_waist_height_ = std::nan("");       // SetStance's waist height target, if finite
   robot_model::ConfigVector q_meas_;
   int f_rwrist_, f_lwrist_;
 
@@ -413,7 +410,7 @@ class PivotController {
   Eigen::Isometry3d release_r0_, release_l0_;
   Eigen::Vector3d waist0_ = Eigen::Vector3d::Zero();
   double waist_height_ = 0.649;       // waist height target from the approach's end on
-  double waist_height_from_ = 0.649;  // ... and before it (SetWaistHeightTarget's)
+  double waist_height_from_ = 0.649;  // ... and before it (SetStance's)
   Eigen::Vector2d com_nominal_ = Eigen::Vector2d::Zero();  // support centre (CoM target w/o forces)
   SupportPolygon support_;
   robot_model::JointVector last_command_ = robot_model::JointVector::Zero();

@@ -54,7 +54,7 @@ struct LoopStatus {
   // The controller's footholds (PivotController::Stance): where a next plan starts from.
   Eigen::Isometry3d right_sole = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_sole = Eigen::Isometry3d::Identity();
-  // ... and its waist height target (PivotController::SetWaistHeightTarget says why) [m].
+  // ... and its waist height target (PivotController::SetStance says why) [m].
   double waist_height_target = 0.0;
   int segment_count = 0;
   int vertex = -1;  // pivot_geometry::Vertex of the running primitive, -1 when resting
