@@ -173,6 +173,14 @@ bool Watcher::WaitFor(const std::string& id, api::GoalStatus status, std::chrono
   return WaitUntil([&] { return Find(id, status, from).has_value(); }, timeout);
 }
 
+bool Watcher::WaitAccepted(const std::string& id, std::chrono::milliseconds timeout) const {
+  return WaitUntil([&] {
+    for (const auto& s : StatesOf(id))
+      if (s.status() != api::GOAL_REJECTED) return true;
+    return false;
+  }, timeout);
+}
+
 namespace {
 bool IsTerminal(api::GoalStatus s) {
   return s == api::GOAL_SUCCEEDED || s == api::GOAL_ABORTED || s == api::GOAL_CANCELED;

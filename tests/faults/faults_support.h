@@ -59,6 +59,11 @@ class Watcher {
                                             std::size_t from = 0) const;
   bool WaitFor(const std::string& id, pivot::api::GoalStatus status, std::chrono::milliseconds timeout,
                std::size_t from = 0) const;
+  // The gateway took the goal: any state of `id` but REJECTED. goal_state is keep-last 1 per
+  // goal (DESIGN §3), so an ACCEPTED that the EXECUTING right after it supersedes before it
+  // reaches this reader (its writer matched us late, or a lost packet's repair came late) is
+  // never delivered; the later state says the same.
+  bool WaitAccepted(const std::string& id, std::chrono::milliseconds timeout) const;
   // The id's terminal state, if it has one.
   std::optional<pivot::api::GoalState> Terminal(const std::string& id) const;
   int TerminalCount(const std::string& id) const;

@@ -50,7 +50,7 @@ bool Contains(const std::string& text, const std::string& part) { return text.fi
 // Sends a short goal and waits until the controller runs its plan (PHASE_MANIPULATE).
 void StartShortGoal(Watcher& w, Mesh& mesh, const std::string& id) {
   w.Send(id, 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor(id, api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(w.WaitAccepted(id, 10s)) << mesh.Logs();
   ASSERT_TRUE(w.WaitPhase(ctl::PHASE_MANIPULATE, 60s)) << mesh.Logs();
 }
 
@@ -64,7 +64,7 @@ TEST(Faults, RobotGatewayKilledMidGoalAbortsNamingTheRobot) {
   mesh.StartScene(kDomain, false);
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
-  StartShortGoal(w, mesh, "robot-killed");
+  ASSERT_NO_FATAL_FAILURE(StartShortGoal(w, mesh, "robot-killed"));
   ASSERT_TRUE(w.WaitSim(0.3, 30s));
   const double sim_at_kill = w.LatestStamp();
   const long status_at_kill = w.StatusCount();
@@ -95,7 +95,7 @@ TEST(Faults, RobotGatewayKilledMidGoalAbortsNamingTheRobot) {
   EXPECT_GE(hold.status.hold_silence(), 0.5 - 1e-9);
   // Still answering: a new goal is accepted and, with no robot, aborted for the same reason.
   w.Send("after-robot-death", 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor("after-robot-death", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(w.WaitAccepted("after-robot-death", 10s)) << mesh.Logs();
   ASSERT_TRUE(w.WaitFor("after-robot-death", api::GOAL_ABORTED, 20s)) << mesh.Logs();
   EXPECT_TRUE(Contains(ReasonOf(w.Find("after-robot-death", api::GOAL_ABORTED)), "the robot went silent"))
       << ReasonOf(w.Find("after-robot-death", api::GOAL_ABORTED));
@@ -114,43 +114,62 @@ TEST(Faults, RobotGatewayKilledMidGoalAbortsNamingTheRobot) {
 // The silence figure is the controller's own (ControlStatus.hold_silence, its loop thread's
 // clock). First the robot must keep its 200 Hz here: no hold at all before the kill.
 TEST(Faults, RobotGatewayKilledRealtimeControllerHoldsWithinThreePeriods) {
-  Mesh mesh("robot_kill_rt");
-  mesh.StartScene(kDomain, false, "realtime");
-  Watcher w(kDomain);
-  ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
-  // Can realtime keep up on this machine? Over 2 s of wall time: steps published and the
-  // longest gap between two states the test received.
-  w.ResetGap();
-  const auto s0 = *w.LatestState();
-  const auto t0 = Clock::now();
-  std::this_thread::sleep_for(2s);  // a measurement window, not a wait for an event
-  const auto s1 = *w.LatestState();
-  const double rate = static_cast<double>(s1.step - s0.step) / Seconds(t0);
-  const double idle_gap = w.MaxStateGap();
-  const auto idle_over = w.StateGapsOver();
-  w.ResetGap();
-  w.Send("robot-killed-rt", 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor("robot-killed-rt", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
-  // Before the goal, a realtime start-up pause can be reported as a (non-sticky) hold: no plan
-  // ran. From here on any hold is a sticky fault that would abort the goal.
-  const long idle_holds = w.HoldCount(ctl::HOLD_STATE_SILENT);
-  w.ResetHolds();
-  auto held_early = [&] { return w.FirstHold(ctl::HOLD_STATE_SILENT).has_value(); };
-  WaitUntil([&] { return w.Status().phase() == ctl::PHASE_MANIPULATE || held_early(); }, 60s);
-  if (!held_early()) w.WaitSim(0.3, 30s);
-  const double goal_gap = w.MaxStateGap();
-  const auto goal_over = w.StateGapsOver();
-  std::printf("realtime (%s): %.1f states/s over 2 s idle; at the test's own (normal priority) reader the "
-              "longest state gap %.1f ms (gaps > 10/15/20/50 ms: %ld/%ld/%ld/%ld), from the goal to the kill "
-              "longest %.1f ms (%ld/%ld/%ld/%ld); controller hold statuses before the goal (idle): %ld\n",
-              mesh.realtime_priority() ? ("SCHED_FIFO " + std::to_string(pivot::mesh::kControlLoopPriority)).c_str()
-                                       : "normal priority",
-              rate, idle_gap * 1e3, idle_over[0],
-              idle_over[1], idle_over[2], idle_over[3], goal_gap * 1e3, goal_over[0], goal_over[1], goal_over[2],
-              goal_over[3], idle_holds);
-  const auto before = w.LatestState();
-  ASSERT_FALSE(held_early()) << "the controller held before the kill (realtime did not keep up): "
-                             << w.FirstHold(ctl::HOLD_STATE_SILENT)->status.message() << "\n" << mesh.Logs();
+  // The precondition is the machine's, not the controller's: a 2-core VM now and then keeps even
+  // a SCHED_FIFO thread off the CPU for 15-25 ms (services/mesh bench_thread_stalls), and the
+  // controller rightly holds. Such a run says nothing of the hold after a kill, so the scene is
+  // started afresh, at most kAttempts times, and every miss is printed.
+  constexpr int kAttempts = 3;
+  std::unique_ptr<Mesh> mesh_ptr;
+  std::unique_ptr<Watcher> w_ptr;
+  std::optional<StateSample> before;
+  auto held_early = [&] { return w_ptr->FirstHold(ctl::HOLD_STATE_SILENT).has_value(); };
+  int attempt = 0;
+  for (attempt = 1; attempt <= kAttempts; ++attempt) {
+    w_ptr.reset();
+    mesh_ptr.reset();
+    mesh_ptr = std::make_unique<Mesh>("robot_kill_rt");
+    Mesh& mesh = *mesh_ptr;
+    mesh.StartScene(kDomain, false, "realtime");
+    w_ptr = std::make_unique<Watcher>(kDomain);
+    Watcher& w = *w_ptr;
+    ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
+    // Can realtime keep up on this machine? Over 2 s of wall time: steps published and the
+    // longest gap between two states the test received.
+    w.ResetGap();
+    const auto s0 = *w.LatestState();
+    const auto t0 = Clock::now();
+    std::this_thread::sleep_for(2s);  // a measurement window, not a wait for an event
+    const auto s1 = *w.LatestState();
+    const double rate = static_cast<double>(s1.step - s0.step) / Seconds(t0);
+    const double idle_gap = w.MaxStateGap();
+    const auto idle_over = w.StateGapsOver();
+    w.ResetGap();
+    w.Send("robot-killed-rt", 0.48, 0.0, 0.0);
+    ASSERT_TRUE(w.WaitAccepted("robot-killed-rt", 10s)) << mesh.Logs();
+    // Before the goal, a realtime start-up pause can be reported as a (non-sticky) hold: no plan
+    // ran. From here on any hold is a sticky fault that would abort the goal.
+    const long idle_holds = w.HoldCount(ctl::HOLD_STATE_SILENT);
+    w.ResetHolds();
+    WaitUntil([&] { return w.Status().phase() == ctl::PHASE_MANIPULATE || held_early(); }, 60s);
+    if (!held_early()) w.WaitSim(0.3, 30s);
+    const double goal_gap = w.MaxStateGap();
+    const auto goal_over = w.StateGapsOver();
+    std::printf("attempt %d, realtime (%s): %.1f states/s over 2 s idle; at the test's own (normal priority) "
+                "reader the longest state gap %.1f ms (gaps > 10/15/20/50 ms: %ld/%ld/%ld/%ld), from the goal to "
+                "the kill longest %.1f ms (%ld/%ld/%ld/%ld); controller hold statuses before the goal (idle): %ld\n",
+                attempt,
+                mesh.realtime_priority() ? ("SCHED_FIFO " + std::to_string(pivot::mesh::kControlLoopPriority)).c_str()
+                                         : "normal priority",
+                rate, idle_gap * 1e3, idle_over[0], idle_over[1], idle_over[2], idle_over[3], goal_gap * 1e3,
+                goal_over[0], goal_over[1], goal_over[2], goal_over[3], idle_holds);
+    before = w.LatestState();
+    if (!held_early()) break;
+    std::printf("attempt %d: the controller held before the kill (the machine did not keep realtime): '%s'\n",
+                attempt, w.FirstHold(ctl::HOLD_STATE_SILENT)->status.message().c_str());
+  }
+  ASSERT_LE(attempt, kAttempts) << "realtime did not keep up before the kill in " << kAttempts << " fresh scenes";
+  Mesh& mesh = *mesh_ptr;
+  Watcher& w = *w_ptr;
   ASSERT_EQ(w.Status().phase(), ctl::PHASE_MANIPULATE) << mesh.Logs();
   const auto t_kill = Clock::now();
   mesh.Get("hrp2_gateway").Signal(SIGKILL, true);
@@ -207,7 +226,7 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   mesh.StartScene(kDomain, false);
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
-  StartShortGoal(w, mesh, "estopped");
+  ASSERT_NO_FATAL_FAILURE(StartShortGoal(w, mesh, "estopped"));
   ASSERT_TRUE(w.WaitSim(0.3, 30s));
   const auto t_estop = Clock::now();
   w.EStop(true, "test e-stop mid-goal");
@@ -269,7 +288,7 @@ TEST(Faults, EStopHoldsWithinOnePeriodAbortsAndResumesOnlyWhenReleased) {
   EXPECT_TRUE(Contains(mesh.LogOf("hrp2_gateway"), "interpolated recovery")) << mesh.LogOf("hrp2_gateway");
   // A new goal is accepted and runs (then canceled: what follows is the controller's business).
   w.Send("after-estop", 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor("after-estop", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(w.WaitAccepted("after-estop", 10s)) << mesh.Logs();
   ASSERT_TRUE(w.WaitFor("after-estop", api::GOAL_EXECUTING, 20s)) << mesh.Logs();
   ASSERT_TRUE(WaitUntil([&] { return w.Status().hold() == ctl::HOLD_NONE; }, 20s)) << w.Status().message();
   w.Cancel("after-estop");
@@ -572,7 +591,7 @@ TEST(Faults, GarbageOnTheWireDoesNotCrashOrWedgeTheGateways) {
   ASSERT_TRUE(w.WaitSim(0.5, 30s)) << "the robot stopped stepping\n" << mesh.Logs();
   EXPECT_FALSE(w.LatestState()->holding) << "garbage engaged the e-stop";
   w.Send("after-garbage", 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor("after-garbage", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(w.WaitAccepted("after-garbage", 10s)) << mesh.Logs();
   w.Cancel("after-garbage");
   EXPECT_TRUE(w.WaitFor("after-garbage", api::GOAL_CANCELED, 10s) || w.Terminal("after-garbage")) << mesh.Logs();
   EXPECT_EQ(other_matched, 0) << "a writer of another type matched the goal reader";
@@ -600,7 +619,7 @@ TEST(Faults, ObjectEstimatesAreTakenAtTheirStepOnlyWhenPlausible) {
   mesh.StartScene(kDomain, false);
   Watcher w(kDomain);
   ASSERT_TRUE(WaitUntil([&] { return w.Ready(); }, kUp)) << mesh.Logs();
-  StartShortGoal(w, mesh, "with-estimates");
+  ASSERT_NO_FATAL_FAILURE(StartShortGoal(w, mesh, "with-estimates"));
   auto estimate = [&](double mass) {
     const ctl::ControlStatus now = w.Status();
     pivot::estimator::ObjectEstimate e;
@@ -688,7 +707,7 @@ TEST(Faults, EstimatorKilledUnderLaunchIsRestartedAndTheGoalSucceeds) {
   // new estimator joins (it publishes only while the hands squeeze the box).
   const std::string id = "estimator-killed";
   w.Send(id, 0.48, 0.0, 0.0);
-  ASSERT_TRUE(w.WaitFor(id, api::GOAL_ACCEPTED, 10s)) << launcher.Output();
+  ASSERT_TRUE(w.WaitAccepted(id, 10s)) << launcher.Output();
   ASSERT_TRUE(w.WaitPhase(ctl::PHASE_MANIPULATE, 60s)) << launcher.Output();
   ASSERT_TRUE(WaitUntil([&] { return w.EstimateCount() > 0; }, 30s)) << "no estimates before the kill\n"
                                                                      << launcher.Output();
@@ -803,14 +822,8 @@ void RunLossyGoal(bool to_the_end) {
   const auto t0 = Clock::now();
   w.ResetGap();
   w.Send(id, 0.48, 0.0, 0.0);
-  // goal_state is keep-last 1 per goal (DESIGN §3): a lost ACCEPTED that the EXECUTING written
-  // right after it supersedes before the repair is never delivered (seen in about 1 run of 5).
-  // Under loss, any later state of the goal is the answer.
-  ASSERT_TRUE(WaitUntil([&] {
-    for (const auto& st : w.StatesOf(id))
-      if (st.status() != api::GOAL_REJECTED) return true;
-    return false;
-  }, 60s)) << mesh.Logs();
+  // Under loss the ACCEPTED is often superseded before its repair (about 1 run of 5).
+  ASSERT_TRUE(w.WaitAccepted(id, 60s)) << mesh.Logs();
   const double to_accept = Seconds(t0);
   const bool accepted_first = w.StatesOf(id).front().status() == api::GOAL_ACCEPTED;
   EXPECT_FALSE(w.Find(id, api::GOAL_REJECTED));

@@ -131,6 +131,15 @@ class Operator {
                std::size_t from = 0) const {
     return WaitUntil([&] { return Find(id, status, from).has_value(); }, timeout);
   }
+  // The gateway took the goal: any state of `id` but REJECTED (keep-last 1 per goal: an
+  // ACCEPTED superseded before it reached us is never delivered).
+  bool WaitAccepted(const std::string& id, std::chrono::milliseconds timeout) const {
+    return WaitUntil([&] {
+      for (const auto& s : StatesOf(id))
+        if (s.status() != api::GOAL_REJECTED) return true;
+      return false;
+    }, timeout);
+  }
   ctl::ControlStatus Status() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return status_;
@@ -257,7 +266,7 @@ TEST(OperatorGatewayProcess, BadGoalsAreRejectedAndNothingMoves) {
   EXPECT_FALSE(op.Fell());
   // The next good goal is accepted and runs.
   op.Send("good", 0.88, 0.0, 0.0);
-  ASSERT_TRUE(op.WaitFor("good", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(op.WaitAccepted("good", 10s)) << mesh.Logs();
   ASSERT_TRUE(op.WaitFor("good", api::GOAL_EXECUTING, 20s)) << mesh.Logs();
   ASSERT_TRUE(WaitUntil([&] { return op.Status().plan_id().to_string().rfind("good#", 0) == 0 &&
                                      op.Status().phase() != ctl::PHASE_IDLE; }, 30s))
@@ -293,7 +302,7 @@ TEST(OperatorGatewayProcess, CancelMidGoalHoldsTheRobotStanding) {
   Operator op(61);
   ASSERT_TRUE(WaitUntil([&] { return op.Ready(); }, kUp)) << mesh.Logs();
   op.Send("to-cancel", 0.88, 0.0, 0.0);
-  ASSERT_TRUE(op.WaitFor("to-cancel", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(op.WaitAccepted("to-cancel", 10s)) << mesh.Logs();
   ASSERT_TRUE(WaitUntil([&] { return op.Status().phase() == ctl::PHASE_MANIPULATE; }, 90s)) << mesh.Logs();
   ASSERT_TRUE(op.WaitSim(0.5, 30s));  // inside the first primitive
   op.Cancel("to-cancel");
@@ -327,11 +336,11 @@ TEST(OperatorGatewayProcess, SecondGoalPreemptsTheFirst) {
   Operator op(62);
   ASSERT_TRUE(WaitUntil([&] { return op.Ready(); }, kUp)) << mesh.Logs();
   op.Send("first", 0.88, 0.0, 0.0);
-  ASSERT_TRUE(op.WaitFor("first", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(op.WaitAccepted("first", 10s)) << mesh.Logs();
   ASSERT_TRUE(WaitUntil([&] { return op.Status().phase() == ctl::PHASE_MANIPULATE; }, 90s)) << mesh.Logs();
   op.Send("second", 0.68, 0.05, 0.0);
   ASSERT_TRUE(op.WaitFor("first", api::GOAL_CANCELED, 10s)) << mesh.Logs();
-  ASSERT_TRUE(op.WaitFor("second", api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(op.WaitAccepted("second", 10s)) << mesh.Logs();
   // The second goal's own plan runs on the controller.
   ASSERT_TRUE(WaitUntil([&] {
     const auto s = op.Status();
@@ -355,7 +364,7 @@ void RunGoalToTheEnd(int domain, const std::string& id, double x, double y, doub
   Operator op(domain);
   ASSERT_TRUE(WaitUntil([&] { return op.Ready(); }, kUp)) << mesh.Logs();
   op.Send(id, x, y, yaw);
-  ASSERT_TRUE(op.WaitFor(id, api::GOAL_ACCEPTED, 10s)) << mesh.Logs();
+  ASSERT_TRUE(op.WaitAccepted(id, 10s)) << mesh.Logs();
   const bool ended = WaitUntil([&] {
     return op.Find(id, api::GOAL_SUCCEEDED) || op.Find(id, api::GOAL_ABORTED) || op.Find(id, api::GOAL_CANCELED);
   }, timeout);
