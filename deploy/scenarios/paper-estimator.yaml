@@ -3,9 +3,9 @@
 # vertices, then one 50 mm step per foot) with wrist force noise std 1 N. The estimate is the
 # last one of the run (after the cycle and the step): mass within 3 %, CoM horizontal within
 # 1 cm (the box's CoM is its centre); the grasp offsets should be within 5 mm of the truth the
-# summary measures (no absolute bound can say that here). These bounds do NOT hold yet (exit 1):
-# in Bullet the hands carry the box off its vertex (estimator/pivot_estimator/README.md,
-# "Accuracy in the Bullet paper scene").
+# summary measures (no absolute bound can say that here). These bounds do NOT all hold yet
+# (exit 1): mass +1.5 % holds, the CoM x is -12.8 mm; in Bullet the hands carry the box off its
+# vertex, which slides (estimator/pivot_estimator/README.md, "Accuracy in the Bullet paper scene").
 name: paper-estimator
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5, com_offset: [0, 0, 0]}
 grasp: {height: 0.62, force: 25.0}

@@ -515,6 +515,12 @@ void Estimator::AddToWindow(const Sample& s) {
                {mass_, com_, grasp_[kRight]});
     }
   }
+  if (options_.unilateral_floor && s.phase != Phase::kFree && !lifted) {
+    AddBlock(ws.get(),
+             new ceres::AutoDiffCostFunction<UnilateralFloorResidual, 1, 1>(
+                 new UnilateralFloorResidual(right, left, model_.gravity, options_.force_std_n)),
+             {mass_});
+  }
   // The hands' relative pose carries the same information in every sample: a subset suffices.
   if ((kept_ - 1) % options_.consistency_decimation == 0) {
     AddBlock(ws.get(),

@@ -125,6 +125,28 @@ TEST_F(ResidualsTest, FreeBalanceZeroAtTruth) {
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(res[k], 0.0, 1e-8);
 }
 
+// The floor only pushes: a lift beyond the weight is a residual, one within it is none. The
+// functor is smooth on either side of the bound (GradientChecker away from the kink).
+TEST(UnilateralFloor, ZeroWithinTheWeightLinearBeyondIt) {
+  HandData r, l;
+  r.force = Eigen::Vector3d(3.0, 25.0, 16.0);
+  l.force = Eigen::Vector3d(-3.0, -25.0, 14.0);  // 30 N of lift
+  const UnilateralFloorResidual unilateral(r, l, 10.0, 2.0);
+  double res[1];
+  double heavy[1] = {3.5};  // 35 N weight: the floor carries 5 N
+  ASSERT_TRUE(unilateral(heavy, res));
+  EXPECT_EQ(res[0], 0.0);
+  double light[1] = {2.5};  // 25 N: the hands would lift 5 N more than the box weighs
+  ASSERT_TRUE(unilateral(light, res));
+  EXPECT_NEAR(res[0], 2.5, 1e-12);  // 5 N / 2 N
+  ExpectGradientOk(ceres::AutoDiffCostFunction<UnilateralFloorResidual, 1, 1>(
+                       new UnilateralFloorResidual(r, l, 10.0, 2.0)),
+                   {light});
+  ExpectGradientOk(ceres::AutoDiffCostFunction<UnilateralFloorResidual, 1, 1>(
+                       new UnilateralFloorResidual(r, l, 10.0, 2.0)),
+                   {heavy});
+}
+
 TEST_F(ResidualsTest, GradientChecks) {
   // Probe away from the truth and away from zero rotation, with noisy data.
   synthetic::Config c = cfg_;

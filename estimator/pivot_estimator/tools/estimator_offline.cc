@@ -142,6 +142,10 @@ int main(int argc, char** argv) {
   double lifted = 0.0;
   app.add_option("--lifted-height", lifted, "EstimatorOptions.lifted_vertex_height_m");
   app.add_flag("--no-marginalize", no_marg, "EstimatorOptions.marginalize = false");
+  bool no_unilateral = false;
+  double force_std = -1.0;
+  app.add_flag("--no-unilateral-floor", no_unilateral, "EstimatorOptions.unilateral_floor = false");
+  app.add_option("--force-std", force_std, "EstimatorOptions.force_std_n");
   app.add_option("--csv", csv, "per-step diagnostics of the holding samples");
   app.add_option("--trace", trace, "every estimate");
   app.add_option("--urdf", urdf, "robot model");
@@ -156,6 +160,8 @@ int main(int argc, char** argv) {
   if (moment_std > 0.0) po.estimator.moment_std_nm = moment_std;
   if (lifted > 0.0) po.estimator.lifted_vertex_height_m = lifted;
   if (no_marg) po.estimator.marginalize = false;
+  if (no_unilateral) po.estimator.unilateral_floor = false;
+  if (force_std > 0.0) po.estimator.force_std_n = force_std;
   po.on_note = [](const std::string& l) { std::fprintf(stderr, "note: %s\n", l.c_str()); };
   pivot::pivot_estimator::EstimatorPipeline pipeline(model, po);
 
@@ -233,6 +239,7 @@ int main(int argc, char** argv) {
   std::optional<Eigen::Vector3d> gr, gl;
   std::optional<std::uint64_t> first_step_phase;
   std::array<Eigen::Vector3d, 2> ref_in_box;
+  std::array<Eigen::Vector3d, 2> rotation_truth;  // grasp rotation (frame G) at the same sample
   PlanInfo plan_geom;
   const pivot::pivot_geometry::BoxGeometry geom(plan_geom.box_size[0], plan_geom.box_size[1], plan_geom.box_size[2]);
   for (const auto& [step, st] : statuses) {
@@ -244,6 +251,13 @@ int main(int argc, char** argv) {
       fk.Update(t.base_p, t.base_q, si->second);
       for (int h = 0; h < 2; ++h) {
         ref_in_box[h] = t.box_q.conjugate() * (fk.Hand(h).translation() - t.box_p);
+      }
+      for (int h = 0; h < 2; ++h) {
+        const Eigen::Matrix3d R_BH = t.box_q.conjugate().toRotationMatrix() * fk.Hand(h).linear();
+        const Eigen::Matrix3d R_BG = pivot::pivot_estimator::NominalHandRotationInBox(
+            h == 0 ? pivot::estimation::kRight : pivot::estimation::kLeft);
+        const Eigen::AngleAxisd aa(R_BG.transpose() * R_BH);
+        rotation_truth[h] = aa.angle() * aa.axis();
       }
       gr = ref_in_box[0] - geom.GraspPoint(true, plan_geom.grasp_height);
       gl = ref_in_box[1] - geom.GraspPoint(false, plan_geom.grasp_height);
@@ -264,6 +278,14 @@ int main(int argc, char** argv) {
   }
   if (after_cycle) Print("after the first pivot cycle", *after_cycle, last_truth, *gr, *gl);
   Print("last estimate", outs.back(), last_truth, *gr, *gl);
+  // The grasp rotation (frame G: about the box's z, x, y at the nominal grasp): the first two
+  // tilt the pad on its face, which a flat pad cannot do much.
+  for (int h = 0; h < 2; ++h) {
+    const Eigen::Vector3d& r = outs.back().params.grasp[h].rotation;
+    const Eigen::Vector3d& g = rotation_truth[h];
+    std::printf("  grasp %s rotation (about box z, x, y) (%.4f, %.4f, %.4f) rad, truth (%.4f, %.4f, %.4f)\n",
+                h == 0 ? "right" : "left ", r.x(), r.y(), r.z(), g.x(), g.y(), g.z());
+  }
 
   if (!trace.empty()) {
     std::ofstream f(trace);

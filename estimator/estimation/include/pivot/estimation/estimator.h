@@ -56,6 +56,9 @@ struct EstimatorOptions {
   double force_std_n = 2.0;        // free-phase force balance, N. Default 2 N.
   double position_std_m = 0.002;   // vertex on floor / fixed nu / grasp consistency. Default 2 mm.
   double rotation_std_rad = 0.003; // grasp consistency rotation. Default 3 mrad.
+  // Bound the hands' total lift by the weight (UnilateralFloorResidual) in every sample with a
+  // floor contact possible.
+  bool unilateral_floor = true;
   // Include the measured hand torques in the moment balances (rubber pads transmit torque).
   bool use_hand_torques = true;
 

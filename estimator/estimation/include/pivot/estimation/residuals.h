@@ -189,6 +189,23 @@ struct FreeBalanceResidual {
   Eigen::Vector3d hand_moment_, total_force_;
 };
 
+// Unilateral floor: the floor can push the box up but never pull it down, so (quasi-statically)
+// the hands' total upward force on the box is at most its weight, whatever touches the floor:
+// sum_i f_i,z <= M g. A one-sided residual, zero while the bound holds. It is what pins M when
+// the hands carry the whole box and the vertex is unloaded (then the moment balance about nu
+// only sees M p_g - M nu, and a sliding nu trades M against it). 1 residual; parameter mass[1].
+struct UnilateralFloorResidual {
+  UnilateralFloorResidual(const HandData& right, const HandData& left, double gravity, double force_std)
+      : lift_(right.force.z() + left.force.z()), gravity_(gravity), inv_std_(1.0 / force_std) {}
+  template <typename T>
+  bool operator()(const T* mass, T* residual) const {
+    const T excess = T(lift_) - mass[0] * gravity_;
+    residual[0] = excess > T(0.0) ? excess * inv_std_ : T(0.0);
+    return true;
+  }
+  double lift_, gravity_, inv_std_;
+};
+
 // Rigid grasp: both hands see the same box. Residuals: difference of the box origins implied by
 // the two hands (3, / position_std) and of the implied box x and y axes (3 + 3, / rotation_std;
 // for small differences |du| is the angle). 9 residuals; parameters grasp_r[6], grasp_l[6].
