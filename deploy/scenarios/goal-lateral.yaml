@@ -35,7 +35,16 @@
 # height target handed over between plans (operator_gateway README, "goal-lateral's second
 # cycle") it gets through six cycles; the seventh turns the box -22 deg on the spot, which
 # moves it back towards the robot, Bullet pulls it 10 cm back unseen by the hands, and the
-# eighth cycle's grasp does not settle: ABORTED, the box turned 92 deg.
+# eighth cycle's grasp does not settle: ABORTED, the box turned 92 deg. Tried 23-24 Dec, not
+# kept (each ABORTED on another course): no backward rotation about near_left in the planner
+# (cycle 6, contact lost at 34 deg of yaw); backward rotations of at most 5 deg (a replan refused:
+# target 2 cm behind the near face) or none (no sequence from the fifth cycle's pose); planning
+# every cycle but the last to 4 or 6 cm short of the target along its heading (cycle 2-3, grasp
+# not settled / contact lost); a step before each cycle that puts the robot back at its stand-off
+# when it is 2 or 3 cm off (p_s outside the support polygon / a replan refused). The same -30 deg
+# turn in place that cycle 7 needs works from the start stance (0.046 m / 0.048 rad off, like
+# the +30 deg of goal-turn-in-place): in cycle 7 the box stood 0.44 m ahead of the waist
+# against 0.39 at the start.
 name: goal-lateral
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
