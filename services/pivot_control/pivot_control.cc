@@ -521,7 +521,7 @@ class PivotControl : public Service {
         // that one and would skip a cycle, which breaks lockstep repeatability.
         // So does the waist height target (PivotController::SetStance says why).
         Eigen::Isometry3d right_sole, left_sole;
-        double waist_height = 0.0;
+        double waist_height = std::nan("");
         bool have_stance;
         {
           std::lock_guard<std::mutex> lock(out_mutex_);

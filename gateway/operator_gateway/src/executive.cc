@@ -213,12 +213,10 @@ void Executive::PlanAtGridPoint(double wall_s, bool strictly_after, Actions* out
   // the same in every run, where rounding up would give 5.0 or 5.5. A cycle's DONE or the idle
   // after a reset is a fixed step of the run, and the status at a grid point always reaches the
   // executive (operator_gateway_main): there, a status on the grid point is the one.
-  const double k = strictly_after ? std::floor(status_.stamp / grid + 1e-9) + 1.0
-                                  : std::ceil(status_.stamp / grid - 1e-9);
-  grid_stamp_ = k * grid;
+  grid_stamp_ = strictly_after ? NextGridPoint(status_.stamp, grid) : GridPointAtOrAfter(status_.stamp, grid);
   state_ = State::kAwaitGrid;
   state_wall_ = wall_s;
-  if (status_.stamp >= grid_stamp_ - 1e-9) PlanCycle(wall_s, out);  // this status is on the grid
+  if (ReachedGridPoint(status_.stamp, grid_stamp_)) PlanCycle(wall_s, out);  // this status is on the grid
 }
 
 void Executive::PlanCycle(double wall_s, Actions* out) {
@@ -271,7 +269,7 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
   req.box_pose = box_;
   req.start_time = have_status_ ? status_.stamp + options_.plan_start_delay_s : 0.0;
   if (have_status_ && options_.plan_start_grid_s > 0.0)
-    req.start_time = std::ceil(req.start_time / options_.plan_start_grid_s - 1e-9) * options_.plan_start_grid_s;
+    req.start_time = GridPointAtOrAfter(req.start_time, options_.plan_start_grid_s);
   plan_start_time_ = req.start_time;
   req.items = cycle_.items;
   out->plans.push_back(std::move(req));
@@ -345,7 +343,7 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         PlanAtGridPoint(wall_s, false, out);
       break;
     case State::kAwaitGrid:
-      if (s.stamp >= grid_stamp_ - 1e-9) {
+      if (ReachedGridPoint(s.stamp, grid_stamp_)) {
         PlanCycle(wall_s, out);
         return;
       }

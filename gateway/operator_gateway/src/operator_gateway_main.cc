@@ -110,7 +110,7 @@ class OperatorGateway : public Service {
             std::lock_guard<std::mutex> lock(mutex_);
             // The first status at or after each plan grid point is kept apart from the
             // latest-value slot: plans are made from it (ExecutiveOptions::plan_start_grid_s).
-            if (grid_s_ > 0.0 && std::floor(snap.stamp / grid_s_ + 1e-9) != std::floor(last_stamp_ / grid_s_ + 1e-9)) {
+            if (grid_s_ > 0.0 && og::ReachedGridPoint(snap.stamp, og::NextGridPoint(last_stamp_, grid_s_))) {
               grid_status_ = snap;
               grid_fresh_ = true;
             }

@@ -258,6 +258,22 @@ TEST(Executive, PlansAreMadeFromTheStatusAtTheNextGridPoint) {
   EXPECT_NEAR(a.plans[0].start_time, 5.323, 1e-9);
 }
 
+// The grid rule shared by the executive and operator_gateway's status slot: a stamp a rounding
+// error off a grid point is on it.
+TEST(PlanGrid, NextAtOrAfterAndReached) {
+  EXPECT_DOUBLE_EQ(og::NextGridPoint(4.6, 0.5), 5.0);
+  EXPECT_DOUBLE_EQ(og::NextGridPoint(5.0, 0.5), 5.5);
+  EXPECT_DOUBLE_EQ(og::NextGridPoint(5.0 - 1e-12, 0.5), 5.5);
+  EXPECT_DOUBLE_EQ(og::GridPointAtOrAfter(4.6, 0.5), 5.0);
+  EXPECT_DOUBLE_EQ(og::GridPointAtOrAfter(5.0, 0.5), 5.0);
+  EXPECT_DOUBLE_EQ(og::GridPointAtOrAfter(5.0 + 1e-12, 0.5), 5.0);
+  EXPECT_TRUE(og::ReachedGridPoint(5.0 - 1e-12, 5.0));
+  EXPECT_TRUE(og::ReachedGridPoint(5.005, 5.0));
+  EXPECT_FALSE(og::ReachedGridPoint(4.995, 5.0));
+  // 0.1 * 3 is 0.30000000000000004: still on the grid point 0.3.
+  EXPECT_DOUBLE_EQ(og::GridPointAtOrAfter(0.1 * 3, 0.1), 0.1 * 3);
+}
+
 TEST(Executive, AlreadyThereSucceedsAtOnce) {
   FakeMesh m;
   m.Goal("here", 0.385, 0.0, 0.0);

@@ -25,6 +25,7 @@
 // then the gateway's own prediction (the plan's predicted final pose after a cycle, the plan's
 // pose of the moment while one runs). The ground truth is never used.
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -141,6 +142,21 @@ struct ExecutiveOptions {
   int max_cycles = 200;
   bool IsValid(std::string* why) const;
 };
+
+// The plan grid (ExecutiveOptions::plan_start_grid_s, > 0): one rule for the executive and for
+// the thread that keeps the first status at or after each grid point. Stamps within
+// kGridTolerance of a grid point count as on it.
+inline constexpr double kGridTolerance = 1e-9;  // [s]
+// The first grid point strictly after `t`.
+inline double NextGridPoint(double t, double grid) {
+  return (std::floor((t + kGridTolerance) / grid) + 1.0) * grid;
+}
+// The first grid point at or after `t`.
+inline double GridPointAtOrAfter(double t, double grid) {
+  return std::ceil((t - kGridTolerance) / grid) * grid;
+}
+// A status stamped `stamp` is at or after grid point `point`.
+inline bool ReachedGridPoint(double stamp, double point) { return stamp >= point - kGridTolerance; }
 
 class Executive {
  public:

@@ -299,7 +299,9 @@ class PivotController {
                  double waist_height_target = std::nan(""));
   // The footholds now: the reference footholds once initialised, else the SetStance ones.
   void Stance(Eigen::Isometry3d* right_sole, Eigen::Isometry3d* left_sole) const;
-  double WaistHeightTarget() const { return targets_.waist_height; }
+  // The waist height target now: the controller's once initialised, else the SetStance one
+  // (NaN: none), as Stance() does for the footholds.
+  double WaistHeightTarget() const { return initialised_ ? targets_.waist_height : start_waist_height_; }
 
   // One 5 ms cycle. Real-time (see the file comment).
   void Update(const ControllerInputs& in, ControllerOutputs* out);

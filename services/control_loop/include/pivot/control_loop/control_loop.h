@@ -17,6 +17,7 @@
 // whose deadman and input checks latch the safe hold (kFault).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -55,7 +56,7 @@ struct LoopStatus {
   Eigen::Isometry3d right_sole = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_sole = Eigen::Isometry3d::Identity();
   // ... and its waist height target (PivotController::SetStance says why) [m].
-  double waist_height_target = 0.0;
+  double waist_height_target = std::nan("");
   int segment_count = 0;
   int vertex = -1;  // pivot_geometry::Vertex of the running primitive, -1 when resting
   ContactState contact = ContactState::kResting;
