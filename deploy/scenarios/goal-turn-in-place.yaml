@@ -9,7 +9,13 @@
 # follow step moves the robot after it. With the default 2 cm (tried 23 Dec) the planner's first
 # plan parks (forward 9 cm, turn, back 9 cm); after the forward cycle the replan is refused
 # (target behind the near face). Letting replans walk back (not kept: pivot_geometry README)
-# ended in cycle 2 with the box caught on the robot and toppled.
+# ended in cycle 2 with the box caught on the robot and toppled. Tried 24 Dec, not kept: turning
+# about near_left and the diagonally opposite far_right (first order, their drifts cancel). As an
+# explicit sequence (+15 deg each, no step between) the box ended 2.9 cm from its start, 3 cm
+# off the plan's 1.4 cm, but the pads were 0.32 / 0.60 rad off their targets and the right force
+# fell to 6.5 N; as a planner candidate (4.4 / 10.6 / 10.6 / 4.4 deg, closed_loop_run --goal
+# 0.38 0 0.5236) the far_right incline tilted the box away from a left arm at its reach, a
+# corner met the floor, the box turned 15 deg in the grasp and was lost in cycle 1.
 name: goal-turn-in-place
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
