@@ -41,6 +41,7 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
                   {"status_silence_sim_s", status_silence_sim_s},
                   {"status_silence_wall_s", status_silence_wall_s},
                   {"robot_silence_wall_s", robot_silence_wall_s},
+                  {"robot_discovery_wall_s", robot_discovery_wall_s},
                   {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s},
                   {"first_answer_timeout_wall_s", first_answer_timeout_wall_s},
                   {"reset_timeout_wall_s", reset_timeout_wall_s},
@@ -410,10 +411,12 @@ void Executive::OnRobotStamp(double stamp, double wall_s, Actions* out) {
 }
 
 bool Executive::CheckRobotSilence(double wall_s, Actions* out) {
-  // From the goal's acceptance if the robot has not spoken since (or ever).
+  // From the goal's acceptance if the robot has not spoken since (or ever); a robot never heard
+  // may only be undiscovered yet, so it gets robot_discovery_wall_s.
   const double since = have_robot_stamp_ ? std::max(robot_wall_, goal_wall_) : goal_wall_;
   const double silent = wall_s - since;
-  if (silent <= options_.robot_silence_wall_s) return false;
+  const double limit = have_robot_stamp_ ? options_.robot_silence_wall_s : options_.robot_discovery_wall_s;
+  if (silent <= limit) return false;
   const double periods = std::round(silent / 0.005);
   if (have_robot_stamp_) {
     Abort(Fmt("the robot went silent: no robot state (pivot/robot/state, from the robot gateway hrp2_gateway) "

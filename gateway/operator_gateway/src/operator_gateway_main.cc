@@ -373,6 +373,9 @@ int main(int argc, char** argv) {
   app.add_option("--robot-timeout", options.robot_silence_wall_s,
                  "wall seconds without robot state while a goal is active before it aborts naming the robot "
                  "(1 = 200 periods of 5 ms)");
+  app.add_option("--robot-discovery-timeout", options.robot_discovery_wall_s,
+                 "wall seconds a goal waits for the first robot state the gateway hears before it aborts "
+                 "for 'no robot' (10)");
   double max_rotate_deg = options.validation.planner.max_rotate_rad * 180.0 / M_PI;
   app.add_option("--max-rotate-deg", max_rotate_deg, "largest |beta| of one primitive, deg (paper: 15)");
   int drop_data = 0;

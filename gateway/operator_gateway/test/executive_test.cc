@@ -23,6 +23,9 @@ class FakeMesh {
     return o;
   }
 
+  // Whether Status() also delivers the robot's state stamp (false: a robot gateway not heard).
+  bool robot_heard = true;
+
   og::Executive& exec() { return exec_; }
   std::vector<og::GoalUpdate>& updates() { return updates_; }
   std::vector<og::CommandRequest>& commands() { return commands_; }
@@ -50,7 +53,7 @@ class FakeMesh {
     s.box_planned = box_;
     og::Actions a;
     exec_.OnStatus(s, wall_, &a);
-    exec_.OnRobotStamp(t_, wall_, &a);
+    if (robot_heard) exec_.OnRobotStamp(t_, wall_, &a);
     exec_.OnWallTick(wall_, &a);
     Take(a);
   }
@@ -566,6 +569,41 @@ TEST(Executive, SilentRobotAbortsNamingTheRobot) {
   EXPECT_NE(m.updates().back().reason.find("the robot went silent"), std::string::npos) << m.updates().back().reason;
   EXPECT_NE(m.updates().back().reason.find("hrp2_gateway"), std::string::npos) << m.updates().back().reason;
   EXPECT_EQ(m.commands().back().kind, og::CommandKind::kHold);
+}
+
+// A robot gateway the operator gateway has never heard may only be undiscovered yet (every
+// reader-writer pair matches on its own; with DDS Security each also authenticates), so a goal
+// waits robot_discovery_wall_s for the first robot state, not robot_silence_wall_s, and is then
+// ABORTED as "no robot". Once the robot is heard, its silence counts from its last state.
+TEST(Executive, NeverHeardRobotGetsTheDiscoveryTimeThenAbortsAsNoRobot) {
+  FakeMesh m;
+  m.robot_heard = false;
+  m.Status(Phase::kIdle, "");
+  m.Goal("undiscovered", 0.88, 0.0, 0.0);
+  ASSERT_FALSE(m.updates().empty());
+  EXPECT_EQ(m.updates().front().status, GoalStatus::kAccepted);
+  const double accepted = m.wall_;
+  const double discovery = FakeMesh::Options().robot_discovery_wall_s;
+  ASSERT_GT(discovery, 3.0 * FakeMesh::Options().robot_silence_wall_s);
+  // Statuses keep coming (the controller runs); no robot state reaches the gateway.
+  while (m.wall_ < accepted + discovery - 0.1) m.Status(Phase::kIdle, "");
+  ASSERT_TRUE(m.exec().tracker().active()) << m.updates().back().reason;
+  while (m.wall_ < accepted + discovery + 0.1 && m.exec().tracker().active()) m.Status(Phase::kIdle, "");
+  ASSERT_FALSE(m.exec().tracker().active());
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kAborted);
+  EXPECT_NE(m.updates().back().reason.find("no robot: no robot state"), std::string::npos) << m.updates().back().reason;
+  EXPECT_NE(m.updates().back().reason.find("hrp2_gateway"), std::string::npos) << m.updates().back().reason;
+  // The robot is heard from now on: a new goal is held to robot_silence_wall_s again.
+  m.robot_heard = true;
+  m.Status(Phase::kIdle, "");
+  m.Goal("heard", 0.88, 0.0, 0.0);
+  ASSERT_TRUE(m.exec().tracker().active());
+  const double last = m.wall_;
+  og::Actions a;
+  m.exec().OnWallTick(last + FakeMesh::Options().robot_silence_wall_s + 0.05, &a);
+  m.Take(a);
+  ASSERT_FALSE(m.exec().tracker().active());
+  EXPECT_NE(m.updates().back().reason.find("the robot went silent"), std::string::npos) << m.updates().back().reason;
 }
 
 // E-stop: the running goal ABORTED naming the source, new goals REJECTED while engaged, accepted

@@ -138,6 +138,14 @@ struct ExecutiveOptions {
   // 200 ms, so 1 s is five missed re-sends, and a loaded 2-core machine can stall a process for
   // a few hundred ms without anything being dead.
   double robot_silence_wall_s = 1.0;
+  // No robot state heard yet since the gateway started: a goal waits this long of wall time from
+  // its acceptance for the first one before it is ABORTED as "no robot" [s]. Default 10 s. Longer
+  // than robot_silence_wall_s because a robot gateway that runs may not be matched yet: every
+  // reader-writer pair is discovered on its own, and with DDS Security each also authenticates;
+  // a clean-clone CI run (24 Dec, the secure mesh test on 2 loaded cores) had the controller
+  // running on robot state while the operator gateway's robot-state reader was still unmatched
+  // 1.0 s after the goal's acceptance, and the goal was aborted for "no robot".
+  double robot_discovery_wall_s = 10.0;
   // Most cycles one goal may take before it is aborted as not converging.
   int max_cycles = 200;
   bool IsValid(std::string* why) const;
