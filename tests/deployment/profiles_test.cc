@@ -94,6 +94,12 @@ TEST(DeploymentProfiles, HostLaunchSpecsListTheRoles) {
   const auto op = pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/operator_host.yaml");
   ASSERT_EQ(op.processes.size(), 1u);
   EXPECT_EQ(op.processes[0].command, "operator_gateway");
+  // The one-machine mesh has both hosts' roles.
+  const auto local = pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/local.yaml");
+  commands.clear();
+  for (const auto& p : local.processes) commands.push_back(p.command);
+  EXPECT_EQ(commands,
+            (std::vector<std::string>{"hrp2_gateway", "pivot_control", "pivot_estimator", "operator_gateway"}));
 }
 
 }  // namespace
