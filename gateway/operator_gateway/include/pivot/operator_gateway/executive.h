@@ -14,7 +14,8 @@
 // controller's stable hold), CANCELED; a COMMAND_RESET goes out before the next plan.
 //
 // Faults (tests/faults): the robot's state silent for robot_silence_wall_s of wall time while a
-// goal is active -> ABORTED naming the silent robot (and COMMAND_HOLD); an e-stop engaged by any
+// goal is active (robot_discovery_wall_s from the goal's acceptance while the robot was never
+// heard) -> ABORTED naming the silent robot (and COMMAND_HOLD); an e-stop engaged by any
 // source (pivot/safety/estop) -> the active goal ABORTED naming the source, and every new goal
 // REJECTED until all sources released it (the robot gateway holds the robot itself).
 //
