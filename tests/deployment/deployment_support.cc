@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
+
 #include <chrono>
 #include <stdexcept>
 
@@ -70,8 +72,27 @@ std::vector<std::string> InNs(const std::string& ns, std::vector<std::string> ar
 
 Subprocess& Processes::Start(const std::string& log, const std::string& ns, std::vector<std::string> argv,
                              const Env& env) {
-  procs_.emplace_back(log, std::make_unique<Subprocess>(InNs(ns, std::move(argv)), env, dir_ + "/" + log + ".log"));
-  return *procs_.back().second;
+  Started started{log, InNs(ns, std::move(argv)), env, 0, nullptr};
+  started.process = std::make_unique<Subprocess>(started.argv, env, dir_ + "/" + log + ".log");
+  procs_.push_back(std::move(started));
+  return *procs_.back().process;
+}
+
+Subprocess& Processes::Restart(const std::string& log) {
+  for (auto& p : procs_) {
+    if (p.log != log) continue;
+    if (p.process->running()) {
+      p.process->Signal(SIGINT, true);
+      if (!p.process->Wait(10s)) {
+        p.process->Signal(SIGKILL, true);
+        p.process->Wait(10s);
+      }
+    }
+    ++p.restarts;
+    p.process = std::make_unique<Subprocess>(p.argv, p.env, dir_ + "/" + log + "." + std::to_string(p.restarts) + ".log");
+    return *p.process;
+  }
+  throw std::invalid_argument("Processes::Restart: no process was started as '" + log + "'");
 }
 
 void Processes::StartRobot(const std::string& ns, int domain, const Env& sim_env, const Env& control_env,
@@ -94,16 +115,16 @@ Subprocess& Processes::StartGateway(const std::string& ns, int domain, const Env
 }
 
 std::string Processes::Log(const std::string& log) const {
-  for (const auto& [name, p] : procs_)
-    if (name == log) return p->Output();
+  for (const auto& p : procs_)
+    if (p.log == log) return p.process->Output();
   return "";
 }
 
 std::string Processes::Logs() const {
   std::string all;
-  for (const auto& [name, p] : procs_) {
-    const std::string out = p->Output();
-    all += "---- " + name + (p->running() ? "" : " (ended)") + "\n" +
+  for (const auto& p : procs_) {
+    const std::string out = p.process->Output();
+    all += "---- " + p.log + (p.process->running() ? "" : " (ended)") + "\n" +
            out.substr(out.size() > 4000 ? out.size() - 4000 : 0);
   }
   return all + "\n(logs in " + dir_ + ")";
@@ -111,9 +132,9 @@ std::string Processes::Logs() const {
 
 bool Processes::AllRunning() {
   bool all = true;
-  for (auto& [name, p] : procs_) {
-    if (p->running()) p->Wait(std::chrono::milliseconds(0));  // polls waitpid
-    all = all && p->running();
+  for (auto& p : procs_) {
+    if (p.process->running()) p.process->Wait(std::chrono::milliseconds(0));  // polls waitpid
+    all = all && p.process->running();
   }
   return all;
 }

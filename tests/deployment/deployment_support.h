@@ -56,6 +56,11 @@ class Processes {
                   const Env& estimator_env);
   /// operator_gateway configured for that box.
   pivot::testing::Subprocess& StartGateway(const std::string& ns, int domain, const Env& env);
+  /// Stops the process started as `log` (SIGINT, then SIGKILL after 10 s) and starts it again
+  /// with the same command and environment: a new DDS participant, so new discovery and new
+  /// security handshakes with every peer. Its output goes to <dir>/<log>.<k>.log for the k-th
+  /// restart; Log(log) is the new process's. Throws std::invalid_argument for an unknown log.
+  pivot::testing::Subprocess& Restart(const std::string& log);
   const std::string& dir() const { return dir_; }
   /// The tail of every log, for failure messages.
   std::string Logs() const;
@@ -64,8 +69,15 @@ class Processes {
   bool AllRunning();
 
  private:
+  struct Started {
+    std::string log;
+    std::vector<std::string> argv;  ///< as run (namespace prefix included)
+    Env env;
+    int restarts = 0;
+    std::unique_ptr<pivot::testing::Subprocess> process;
+  };
   std::string dir_;
-  std::vector<std::pair<std::string, std::unique_ptr<pivot::testing::Subprocess>>> procs_;
+  std::vector<Started> procs_;
 };
 
 /// argv run inside `ns` (empty: unchanged).
