@@ -19,7 +19,11 @@
 // frame, the controller's waist estimate against truth, the horizontal moment balance about the
 // truth vertex with the true mass and CoM (the residual the estimator would see with exact
 // unknowns, without the inertial terms), the hands' total vertical force on the box, the truth
-// box pose and the adapter's wrenches and contact positions.
+// box pose and the adapter's wrenches and contact positions, how each pad has turned in the
+// grasp (truth), the angle between the two pads' measured orientations against its first value,
+// and the error of the box orientation the right pad implies with its first grasp rotation.
+// Printed too: for each rotation about a vertex, how far the true vertex moved and the box point
+// that stayed most still.
 // --trace F writes every estimate (step, mass, com, grasp positions).
 #include <cmath>
 #include <cstdio>
@@ -287,6 +291,52 @@ int main(int argc, char** argv) {
                 h == 0 ? "right" : "left ", r.x(), r.y(), r.z(), g.x(), g.y(), g.z());
   }
 
+  // Each rotation about a vertex, from the truth: how far the vertex moved over the floor, and
+  // the box point that stayed most still (least squares over the floor plane of the box frame,
+  // z = 0) with its rms motion. The estimator's pivot-point residual assumes the vertex itself
+  // stays put.
+  {
+    std::vector<std::pair<int, std::vector<const Truth*>>> rotations;
+    int last_vertex = -1;
+    for (const auto& [step, st] : statuses) {
+      auto ti = truths.find(step);
+      const bool rotating = st.contact_state == 2 && st.vertex >= 0 && st.vertex <= 3 && ti != truths.end();
+      if (!rotating) {
+        last_vertex = -1;
+        continue;
+      }
+      if (st.vertex != last_vertex) rotations.push_back({st.vertex, {}});
+      last_vertex = st.vertex;
+      rotations.back().second.push_back(&ti->second);
+    }
+    const char* names[4] = {"near_right", "near_left", "far_right", "far_left"};
+    for (const auto& [vertex, poses] : rotations) {
+      if (poses.size() < 10) continue;
+      const Eigen::Vector3d v_B = geom.BottomVertex(static_cast<pivot::pivot_geometry::Vertex>(vertex));
+      // P_k + R_k c = m in x and y: unknowns (c_x, c_y, m_x, m_y), c_z = 0.
+      Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d b = Eigen::Vector4d::Zero();
+      for (const Truth* t : poses) {
+        const Eigen::Matrix3d R = t->box_q.toRotationMatrix();
+        for (int row = 0; row < 2; ++row) {
+          const Eigen::Vector4d a(R(row, 0), R(row, 1), row == 0 ? -1.0 : 0.0, row == 1 ? -1.0 : 0.0);
+          A += a * a.transpose();
+          b -= a * t->box_p[row];
+        }
+      }
+      const Eigen::Vector4d x = A.ldlt().solve(b);
+      const Eigen::Vector3d still(x[0], x[1], 0.0);
+      double ss = 0.0;
+      for (const Truth* t : poses) ss += ((t->box_p + t->box_q * still).head<2>() - x.tail<2>()).squaredNorm();
+      const Eigen::Vector3d v0 = poses.front()->box_p + poses.front()->box_q * v_B;
+      const Eigen::Vector3d v1 = poses.back()->box_p + poses.back()->box_q * v_B;
+      std::printf("  rotation about %s (truth): vertex moved %.1f mm over the floor (%.1f mm above it at the "
+                  "start); stillest box point (%.3f, %.3f, 0) m, %.1f mm rms (vertex (%.3f, %.3f, 0))\n",
+                  names[vertex], 1e3 * (v1 - v0).head<2>().norm(), 1e3 * v0.z(), still.x(), still.y(),
+                  1e3 * std::sqrt(ss / static_cast<double>(poses.size())), v_B.x(), v_B.y());
+    }
+  }
+
   if (!trace.empty()) {
     std::ofstream f(trace);
     f << "step,t,mass,com_x,com_y,com_z,gr_x,gr_y,gr_z,gl_x,gl_y,gl_z,mass_obs,com_obs,rms,window\n";
@@ -306,13 +356,15 @@ int main(int argc, char** argv) {
          "slip_r_x,slip_r_y,slip_r_z,slip_l_x,slip_l_y,slip_l_z,"
          "base_err_mm,base_err_mrad,moment_x,moment_y,moment_truth_base_x,moment_truth_base_y,"
          "fz_total,vertex_err_mm,nu_z_mm,second_z_mm,box_px,box_py,box_pz,box_qw,box_qx,box_qy,box_qz,"
-         "fr_x,fr_y,fr_z,fl_x,fl_y,fl_z,tr_x,tr_y,tr_z,tl_x,tl_y,tl_z,pr_x,pr_y,pr_z,pl_x,pl_y,pl_z\n";
+         "fr_x,fr_y,fr_z,fl_x,fl_y,fl_z,tr_x,tr_y,tr_z,tl_x,tl_y,tl_z,pr_x,pr_y,pr_z,pl_x,pl_y,pl_z,"
+         "turn_r_z,turn_r_x,turn_r_y,turn_l_z,turn_l_x,turn_l_y,pads_mrad,seen_x,seen_y,seen_z\n";
     pivot::pivot_estimator::AdapterOptions ao;
     pivot::pivot_estimator::SampleAdapter adapter(model);
     const double g = 9.81;
     const pivot::pivot_geometry::Vertex all[4] = {
         pivot::pivot_geometry::Vertex::kNearRight, pivot::pivot_geometry::Vertex::kNearLeft,
         pivot::pivot_geometry::Vertex::kFarRight, pivot::pivot_geometry::Vertex::kFarLeft};
+    std::optional<Eigen::Matrix3d> R_rl0;
     for (const auto& [step, st] : statuses) {
       auto si = states.find(step);
       auto ti = truths.find(step);
@@ -376,7 +428,32 @@ int main(int argc, char** argv) {
       for (int h = 0; h < 2; ++h) f << ',' << s.hand[h].force.x() << ',' << s.hand[h].force.y() << ',' << s.hand[h].force.z();
       for (int h = 0; h < 2; ++h) f << ',' << s.hand[h].torque.x() << ',' << s.hand[h].torque.y() << ',' << s.hand[h].torque.z();
       for (int h = 0; h < 2; ++h) f << ',' << s.hand[h].position.x() << ',' << s.hand[h].position.y() << ',' << s.hand[h].position.z();
-      f << '\n';
+      // How each pad has turned in the grasp since manipulation started (truth; frame G, mrad:
+      // about the box's z, x, y): the rigid-grasp model takes this as 0.
+      std::array<Eigen::Matrix3d, 2> R_BH0;
+      for (int h = 0; h < 2; ++h) {
+        const Eigen::Matrix3d R_BG = pivot::pivot_estimator::NominalHandRotationInBox(
+            h == 0 ? pivot::estimation::kRight : pivot::estimation::kLeft);
+        const Eigen::Matrix3d R_BH = t.box_q.conjugate().toRotationMatrix() * fk.Hand(h).linear();
+        const Eigen::AngleAxisd aa(R_BG.transpose() * R_BH);
+        const Eigen::Vector3d turn = aa.angle() * aa.axis() - rotation_truth[h];
+        f << ',' << 1e3 * turn.x() << ',' << 1e3 * turn.y() << ',' << 1e3 * turn.z();
+        const Eigen::Vector3d& r0 = rotation_truth[h];
+        R_BH0[h] = R_BG * (r0.norm() > 0.0 ? Eigen::AngleAxisd(r0.norm(), r0.normalized()).toRotationMatrix()
+                                           : Eigen::Matrix3d::Identity());
+      }
+      // What the estimator could see of it: the angle between the two pads' measured orientations
+      // against its value at the first holding sample (kinematics only) ...
+      const Eigen::Matrix3d R_rl =
+          s.hand[0].orientation.toRotationMatrix().transpose() * s.hand[1].orientation.toRotationMatrix();
+      if (!R_rl0) R_rl0 = R_rl;
+      f << ',' << 1e3 * Eigen::AngleAxisd(R_rl0->transpose() * R_rl).angle();
+      // ... and the error of the box orientation the right pad implies at its first grasp
+      // rotation (box frame, mrad).
+      const Eigen::AngleAxisd seen(t.box_q.conjugate().toRotationMatrix() * s.hand[0].orientation.toRotationMatrix() *
+                                   R_BH0[0].transpose());
+      const Eigen::Vector3d sv = seen.angle() * seen.axis();
+      f << ',' << 1e3 * sv.x() << ',' << 1e3 * sv.y() << ',' << 1e3 * sv.z() << '\n';
     }
   }
   return 0;
