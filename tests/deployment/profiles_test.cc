@@ -86,19 +86,20 @@ TEST(DeploymentProfiles, MakePkiWritesSecureProfilesThatLoad) {
 }
 
 // The per-host launch specs parse and list the roles' processes.
-TEST(DeploymentProfiles, HostLaunchSpecsListTheRoles) {
-  const auto robot = pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/robot_host.yaml");
+// The command of every process of a launch spec under deploy/launch/, in order.
+std::vector<std::string> LaunchCommands(const std::string& file) {
   std::vector<std::string> commands;
-  for (const auto& p : robot.processes) commands.push_back(p.command);
-  EXPECT_EQ(commands, (std::vector<std::string>{"hrp2_gateway", "pivot_control", "pivot_estimator"}));
-  const auto op = pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/operator_host.yaml");
-  ASSERT_EQ(op.processes.size(), 1u);
-  EXPECT_EQ(op.processes[0].command, "operator_gateway");
+  for (const auto& p : pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/" + file).processes)
+    commands.push_back(p.command);
+  return commands;
+}
+
+TEST(DeploymentProfiles, HostLaunchSpecsListTheRoles) {
+  EXPECT_EQ(LaunchCommands("robot_host.yaml"),
+            (std::vector<std::string>{"hrp2_gateway", "pivot_control", "pivot_estimator"}));
+  EXPECT_EQ(LaunchCommands("operator_host.yaml"), (std::vector<std::string>{"operator_gateway"}));
   // The one-machine mesh has both hosts' roles.
-  const auto local = pivot::launch::LoadLaunchSpec(DeployDir() + "/launch/local.yaml");
-  commands.clear();
-  for (const auto& p : local.processes) commands.push_back(p.command);
-  EXPECT_EQ(commands,
+  EXPECT_EQ(LaunchCommands("local.yaml"),
             (std::vector<std::string>{"hrp2_gateway", "pivot_control", "pivot_estimator", "operator_gateway"}));
 }
 
