@@ -1,9 +1,13 @@
-# Issue 7: "+30 deg of yaw in place" as a goal over the operator API. Pivots about the near
-# vertices cannot turn the box on the spot: to first order each primitive of beta moves the
-# box centre by beta * dx/2 sideways in the box frame, so a 30 deg turn of this 0.2 m deep box
-# drifts it 5 cm to the left (4 cm with the second order), however the turn is split. To end
-# within the default 2 cm it would have to park (turn, walk back, turn), which the near-vertex
-# gait can only do by swinging a corner back into the robot's legs. So the goal asks for
+# Issue 7: "+30 deg of yaw in place" as a goal over the operator API. Turns of one sign about
+# the near vertices cannot turn the box on the spot: to first order each primitive of beta
+# moves the box centre by beta * dx/2 sideways in the box frame, so a 30 deg turn of this 0.2 m
+# deep box drifts it 5 cm to the left (4 cm with the second order), however the turn is split.
+# Sequences with turns of both signs that end within 2 cm exist, but they park: a search over
+# 4-6 alternating near_right / near_left primitives (|beta| <= 15 deg on a 2.5 deg grid, 24 Dec)
+# found the best at 1.2 mm (near_right -12.5, near_left +15, near_right +12.5, near_left +12.5,
+# near_right +15, near_left -12.5 deg), and every one within 6 mm swings the box's yaw over
+# 52-58 deg (to 40-45 deg at its fifth primitive) and takes it 8-9 cm out and back, which the
+# near-vertex gait can only do by swinging a corner back into the robot's legs. So the goal asks for
 # 6 cm: the planner then takes the two-primitive turn (first about near_left, which moves the
 # box away from the robot; the other order tipped the robot over at 16 s), and the controller's
 # follow step moves the robot after it. With the default 2 cm (tried 23 Dec) the planner's first
