@@ -5,8 +5,8 @@
 # Sequences with turns of both signs that end within 2 cm exist, but they park: a search over
 # 4-6 alternating near_right / near_left primitives (|beta| <= 15 deg on a 2.5 deg grid, 24 Dec)
 # found the best at 1.2 mm (near_right -12.5, near_left +15, near_right +12.5, near_left +12.5,
-# near_right +15, near_left -12.5 deg), and every one within 6 mm swings the box's yaw over
-# 52-58 deg (to 40-45 deg at its fifth primitive) and takes it 8-9 cm out and back, which the
+# near_right +15, near_left -12.5 deg); of all that end within 6 mm the least yaw swing is
+# 52.5 deg (-12.5 ... +40 deg) and the least excursion 8.3 cm out and back, which the
 # near-vertex gait can only do by swinging a corner back into the robot's legs. So the goal asks for
 # 6 cm: the planner then takes the two-primitive turn (first about near_left, which moves the
 # box away from the robot; the other order tipped the robot over at 16 s), and the controller's
