@@ -24,3 +24,4 @@ expect:
   goals[3].status: SUCCEEDED
   goals[3].error_m: {max: 0.02}
   goals[3].error_yaw_rad: {max: 0.05}
+  box.final_tilt_rad: {max: 0.1}

@@ -58,3 +58,4 @@ expect:
   goals_succeeded: 1
   goals[0].error_m: {max: 0.02}
   goals[0].error_yaw_rad: {max: 0.05}
+  box.final_tilt_rad: {max: 0.1}

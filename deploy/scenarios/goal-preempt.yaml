@@ -17,3 +17,4 @@ expect:
   goals[1].status: SUCCEEDED
   goals[1].error_m: {max: 0.02}
   goals[1].error_yaw_rad: {max: 0.05}
+  box.final_tilt_rad: {max: 0.1}

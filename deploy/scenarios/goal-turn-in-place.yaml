@@ -33,3 +33,4 @@ expect:
   goals_succeeded: 1
   goals[0].error_m: {max: 0.06}
   goals[0].error_yaw_rad: {max: 0.05}
+  box.final_tilt_rad: {max: 0.1}

@@ -39,3 +39,4 @@ expect:
   estimator.grasp_offset_right.estimate[2]: {abs_max: 0.005}
   estimator.grasp_offset_left.estimate[0]: {abs_max: 0.005}
   estimator.grasp_offset_left.estimate[2]: {abs_max: 0.005}
+  box.final_tilt_rad: {max: 0.1}

@@ -30,3 +30,4 @@ expect:
   stepping.steps: 1
   stepping.min_com_margin_m: {min: 0.01}
   stepping.max_hand_error_m: {max: 0.005}
+  box.final_tilt_rad: {max: 0.1}

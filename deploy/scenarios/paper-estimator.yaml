@@ -26,3 +26,4 @@ expect:
   estimator.mass.estimate: {min: 2.91, max: 3.09}
   estimator.com.estimate[0]: {abs_max: 0.01}
   estimator.com.estimate[1]: {abs_max: 0.01}
+  box.final_tilt_rad: {max: 0.1}

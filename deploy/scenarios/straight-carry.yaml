@@ -40,3 +40,4 @@ expect:
   box.displacement[0]: {min: 0.3}
   box.error_vs_plan_xy_m: {max: 0.02}
   stepping.steps: {min: 4, max: 5}
+  box.final_tilt_rad: {max: 0.1}

@@ -18,12 +18,17 @@ SceneRun RunGoalScene(const std::string& scene, int domain) {
   return pivot::testing::RunScene(scene, domain, std::chrono::minutes(10), {"--no-plots"});
 }
 
-// summary.json of a goal scene: it ran to the end, nothing fell, `n` goals scored.
+// summary.json of a goal scene: it ran to the end, nothing fell (robot or box), `n` goals scored.
 const json& GoalsOf(const SceneRun& r, std::size_t n) {
   static const json none;
   EXPECT_TRUE(r.summary.is_object()) << r.output;
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.summary.value("fell", true), false);
+  // The goal errors are taken when the goal ends; the box must still stand after the release.
+  const double tilt = r.summary.is_object() && r.summary.contains("box")
+                          ? r.summary["box"].value("final_tilt_rad", 10.0)
+                          : 10.0;
+  EXPECT_LE(tilt, 0.1) << "the box does not stand upright at the end";
   const json& goals = r.summary.is_object() && r.summary.contains("goals") ? r.summary["goals"] : none;
   EXPECT_TRUE(goals.is_array() && goals.size() == n) << goals;
   return goals;

@@ -285,6 +285,7 @@ const std::vector<std::string>& SummaryPaths() {
         "scenario", "ok", "fell", "sim_time_s", "wall_time_s", "out_dir",
         "box.initial[3]", "box.final[3]", "box.planned_final[3]", "box.displacement[3]",
         "box.planned_displacement[3]", "box.planned_final_source", "box.error_vs_plan[3]", "box.error_vs_plan_xy_m",
+        "box.final_tilt_rad",
         "goals[].goal_id", "goals[].status", "goals[].reason", "goals[].target[3]",
         "goals[].error_m", "goals[].error_yaw_rad", "goals[].steps_done",
         "goals_total", "goals_succeeded",
@@ -554,6 +555,10 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   json box;
   box["initial"] = initial ? Arr3(*initial) : Null3();
   box["final"] = final_pose ? Arr3(*final_pose) : Null3();
+  // A box that toppled can still end near its planned floor position: its tilt says so.
+  box["final_tilt_rad"] =
+      last_truth ? Num(std::acos(std::clamp((last_truth->box_q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)))
+                 : json(nullptr);
   box["planned_final"] = planned ? Arr3(*planned) : Null3();
   box["planned_final_source"] = planned_source.empty() ? json(nullptr) : json(planned_source);
   box["displacement"] = initial && final_pose ? Arr3(PoseDiff(*final_pose, *initial)) : Null3();

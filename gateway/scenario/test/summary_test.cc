@@ -99,6 +99,7 @@ TEST_F(SummaryTest, BoxAgainstPlan) {
   EXPECT_NEAR(box["initial"][2].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(box["final"][0].get<double>(), b1.x(), 1e-12);
   EXPECT_NEAR(box["final"][2].get<double>(), -0.2, 1e-12);
+  EXPECT_NEAR(box["final_tilt_rad"].get<double>(), 0.0, 1e-7);
   EXPECT_NEAR(box["displacement"][0].get<double>(), 0.06 + 0.0145 + 0.019, 1e-12);
   EXPECT_NEAR(box["displacement"][1].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(box["displacement"][2].get<double>(), -0.2, 1e-12);
@@ -372,6 +373,22 @@ TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
   std::remove(path.c_str());
 
   EXPECT_THROW(ComputeSummary(spec, TempPath("missing.mcap"), RunInfo{}), std::runtime_error);
+}
+
+TEST(Summary, ToppledBoxShowsItsTilt) {
+  const Fixture fx;
+  const std::string path = TempPath("toppled.mcap");
+  Options opt;
+  opt.topple_at_end = true;
+  WriteRecording(fx, path, opt);
+  const ScenarioSpec spec = ParseScenario("expect: {box.final_tilt_rad: {max: 0.1}}", "t.yaml");
+  json s = ComputeSummary(spec, path, RunInfo{});
+  EXPECT_NEAR(s["box"]["final_tilt_rad"].get<double>(), M_PI / 2, 1e-9);
+  const auto results = CheckExpectations(spec, s);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_FALSE(results[0].ok);
+  EXPECT_FALSE(FinishSummary(&s, results));
+  std::remove(path.c_str());
 }
 
 TEST(Summary, NonFiniteValuesAreSkippedOrNull) {

@@ -135,6 +135,9 @@ struct Options {
   // Non-finite values: right force NaN at k = 100..104 and 130, p_s NaN at 140, the last truth
   // box position NaN.
   bool nan_values = false;
+  // The last truth sample has the box lying on its side (turned pi/2 about its y axis after its
+  // yaw), as a toppled box does.
+  bool topple_at_end = false;
   // Steps to write; beyond kSteps the profiles repeat (for the benchmark's long recordings).
   int steps = kSteps;
 };
@@ -215,8 +218,11 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     g.box().position().x(opt.nan_values && step == n - 1 ? std::nan("") : bp.x());
     g.box().position().y(bp.y());
     g.box().position().z(bp.z());
-    const Eigen::Quaterniond bq(Eigen::AngleAxisd(BoxYaw(k), Eigen::Vector3d::UnitZ()));
+    Eigen::Quaterniond bq(Eigen::AngleAxisd(BoxYaw(k), Eigen::Vector3d::UnitZ()));
+    if (opt.topple_at_end && step == n - 1) bq = bq * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY());
     g.box().orientation().w(bq.w());
+    g.box().orientation().x(bq.x());
+    g.box().orientation().y(bq.y());
     g.box().orientation().z(bq.z());
     const Eigen::Vector2d com = fx.Com(k);
     g.com().x(com.x());

@@ -28,6 +28,8 @@
 //                                     box.pose, else null
 //   box.displacement                  final - initial;  box.planned_displacement: planned - initial
 //   box.error_vs_plan                 final - planned_final (yaw wrapped); box.error_vs_plan_xy_m its xy norm
+//   box.final_tilt_rad                angle of the last truth box's z axis from the vertical (a
+//                                     toppled box is ~pi/2 however close its floor pose is)
 //   goals[]                           goal_id, status ("SUCCEEDED", ...), reason, target [x, y, yaw],
 //                                     error_m (xy distance), error_yaw_rad (|wrapped yaw difference|),
 //                                     both of the truth box at the goal's last state; steps_done
