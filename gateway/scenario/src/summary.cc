@@ -79,6 +79,7 @@ struct StatusSample {
   Eigen::Vector2d ps_error = Eigen::Vector2d::Zero();
   double waist_shift_x = 0.0;
   long steps_done = 0, steps_planned = 0;
+  std::string plan_id;
   long contact_state = 0;  // 0 resting, 1 inclining, 2 rotating
   std::array<double, 7> planned_box{};  // position, orientation
   double control_step_us = 0.0, loop_period_us = 0.0;
@@ -431,6 +432,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       x.waist_shift_x = s.waist_shift()[0];
       x.steps_done = s.steps_done();
       x.steps_planned = s.steps_planned();
+      x.plan_id = s.plan_id().to_string();
       x.contact_state = s.contact_state();
       for (int k = 0; k < 3; ++k) x.planned_box[k] = s.box_planned_position()[k];
       for (int k = 0; k < 4; ++k) x.planned_box[3 + k] = s.box_planned_orientation()[k];
@@ -499,7 +501,16 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   const TruthSample* first_truth = nullptr;
   const TruthSample* last_truth = nullptr;
   const StatusSample* last_status = nullptr;
+  // Steps over the run: a goal runs one plan per pivot cycle and each plan counts its own steps
+  // from 0, so the last status alone (the last cycle's) undercounts; sum each plan's last count.
+  long steps_total = 0, steps_planned_total = 0;
   for (const Joined* j : rows) {
+    if (j->status) {
+      if (last_status && j->status->plan_id != last_status->plan_id) {
+        steps_total += last_status->steps_done;
+        steps_planned_total += last_status->steps_planned;
+      }
+    }
     if (j->state) {
       if (!first_stamp) first_stamp = j->state->stamp;
       last_stamp = j->state->stamp;
@@ -510,6 +521,10 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       last_truth = &*j->truth;
     }
     if (j->status) last_status = &*j->status;
+  }
+  if (last_status) {
+    steps_total += last_status->steps_done;
+    steps_planned_total += last_status->steps_planned;
   }
   s["fell"] = fell;
   const double sim_time = first_stamp ? *last_stamp - *first_stamp : NAN;
@@ -738,8 +753,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
     }
   }
   s["stepping"] = {
-      {"steps", last_status ? json(last_status->steps_done) : json(nullptr)},
-      {"steps_planned", last_status ? json(last_status->steps_planned) : json(nullptr)},
+      {"steps", last_status ? json(steps_total) : json(nullptr)},
+      {"steps_planned", last_status ? json(steps_planned_total) : json(nullptr)},
       {"max_hand_error_m", Num(max_hand)},
       {"min_com_margin_m", Num(min_margin)},
       {"no_support_samples", no_support}};

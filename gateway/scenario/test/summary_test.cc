@@ -375,6 +375,19 @@ TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
   EXPECT_THROW(ComputeSummary(spec, TempPath("missing.mcap"), RunInfo{}), std::runtime_error);
 }
 
+TEST(Summary, StepsAreSummedOverThePlansOfARun) {
+  const Fixture fx;
+  const std::string path = TempPath("two_plans.mcap");
+  Options opt;
+  opt.second_plan = true;
+  WriteRecording(fx, path, opt);
+  const json s = ComputeSummary(ParseScenario("{}", "t.yaml"), path, RunInfo{});
+  // plan-1 ended with 1 of 1 step, plan-2 with 1 of 2: the last status alone says 1 of 2.
+  EXPECT_EQ(s["stepping"]["steps"], 2);
+  EXPECT_EQ(s["stepping"]["steps_planned"], 3);
+  std::remove(path.c_str());
+}
+
 TEST(Summary, ToppledBoxShowsItsTilt) {
   const Fixture fx;
   const std::string path = TempPath("toppled.mcap");

@@ -138,6 +138,9 @@ struct Options {
   // The last truth sample has the box lying on its side (turned pi/2 about its y axis after its
   // yaw), as a toppled box does.
   bool topple_at_end = false;
+  // From k = 330 the statuses belong to a second plan ("plan-2", 2 steps planned) whose
+  // steps_done counts from 0 again and reaches 1 at k = 380, as a goal's next cycle does.
+  bool second_plan = false;
   // Steps to write; beyond kSteps the profiles repeat (for the benchmark's long recordings).
   int steps = kSteps;
 };
@@ -257,8 +260,15 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     }
     if (opt.nan_values && k == 140) st.p_s({std::nan(""), 0.0});
     st.contact_state(Rotating(k) ? 2 : 0);
-    st.steps_done(k >= 320 ? 1 : 0);
-    st.steps_planned(1);
+    if (opt.second_plan && k >= 330) {
+      st.plan_id("plan-2");
+      st.steps_done(k >= 380 ? 1 : 0);
+      st.steps_planned(2);
+    } else {
+      st.plan_id("plan-1");
+      st.steps_done(k >= 320 ? 1 : 0);
+      st.steps_planned(1);
+    }
     st.box_planned_position({PlannedX(k), 0.0, 0.0});
     st.box_planned_orientation({1.0, 0.0, 0.0, 0.0});
     st.control_step_us(50.0 + (k % 100));

@@ -47,7 +47,9 @@
 //   hands.max_rotation_error_{right,left}_rad   ControlStatus.hand_rotation_error_* (measured pad
 //                                     orientation vs the controller's target) over MANIPULATE: a pad
 //                                     turned against its face tilts the box in the grasp
-//   stepping.steps, stepping.steps_planned            last status steps_done / steps_planned
+//   stepping.steps, stepping.steps_planned            ControlStatus steps_done / steps_planned at
+//                                     each plan's last status, summed over the plans (a goal runs
+//                                     one plan per pivot cycle, each counting from 0)
 //   stepping.max_hand_error_m         per run of consecutive PHASE_STEP samples: hand pad positions
 //                                     (FK r_hand_contact / l_hand_contact at truth base pose + state q)
 //                                     in the TRUE box frame minus their value at the run's first
