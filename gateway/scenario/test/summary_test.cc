@@ -309,6 +309,16 @@ TEST_F(SummaryTest, ExpectationsPassAndFail) {
   EXPECT_THROW(WriteSummary(s, "/nonexistent/dir/summary.json"), std::runtime_error);
 }
 
+// The summary of a synthetic recording written with `opt` (the file is removed again).
+json SyntheticSummary(const Options& opt, const ScenarioSpec& spec, const std::string& name) {
+  const Fixture fx;
+  const std::string path = TempPath(name);
+  WriteRecording(fx, path, opt);
+  json s = ComputeSummary(spec, path, RunInfo{});
+  std::remove(path.c_str());
+  return s;
+}
+
 TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
   const Fixture fx;
   const std::string path = TempPath("refused.mcap");
@@ -376,42 +386,30 @@ TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
 }
 
 TEST(Summary, StepsAreSummedOverThePlansOfARun) {
-  const Fixture fx;
-  const std::string path = TempPath("two_plans.mcap");
   Options opt;
   opt.second_plan = true;
-  WriteRecording(fx, path, opt);
-  const json s = ComputeSummary(ParseScenario("{}", "t.yaml"), path, RunInfo{});
+  const json s = SyntheticSummary(opt, ParseScenario("{}", "t.yaml"), "two_plans.mcap");
   // plan-1 ended with 1 of 1 step, plan-2 with 1 of 2: the last status alone says 1 of 2.
   EXPECT_EQ(s["stepping"]["steps"], 2);
   EXPECT_EQ(s["stepping"]["steps_planned"], 3);
-  std::remove(path.c_str());
 }
 
 TEST(Summary, ToppledBoxShowsItsTilt) {
-  const Fixture fx;
-  const std::string path = TempPath("toppled.mcap");
   Options opt;
   opt.topple_at_end = true;
-  WriteRecording(fx, path, opt);
   const ScenarioSpec spec = ParseScenario("expect: {box.final_tilt_rad: {max: 0.1}}", "t.yaml");
-  json s = ComputeSummary(spec, path, RunInfo{});
+  json s = SyntheticSummary(opt, spec, "toppled.mcap");
   EXPECT_NEAR(s["box"]["final_tilt_rad"].get<double>(), M_PI / 2, 1e-9);
   const auto results = CheckExpectations(spec, s);
   ASSERT_EQ(results.size(), 1u);
   EXPECT_FALSE(results[0].ok);
   EXPECT_FALSE(FinishSummary(&s, results));
-  std::remove(path.c_str());
 }
 
 TEST(Summary, NonFiniteValuesAreSkippedOrNull) {
-  const Fixture fx;
-  const std::string path = TempPath("nan.mcap");
   Options opt;
   opt.nan_values = true;
-  WriteRecording(fx, path, opt);
-  const ScenarioSpec spec = ParseScenario("{}", "nan.yaml");
-  const json s = ComputeSummary(spec, path, RunInfo{});
+  const json s = SyntheticSummary(opt, ParseScenario("{}", "nan.yaml"), "nan.mcap");
   const json& r = s["contact_force"]["right"];
   // NaN is out of the band: the hold from k = 80 breaks at 100 (0.1 s), the one from 105 at 130
   // (0.125 s); the one from 131 lasts to the dip at 180 (0.245 s).
@@ -431,7 +429,6 @@ TEST(Summary, NonFiniteValuesAreSkippedOrNull) {
   EXPECT_TRUE(s["box"]["displacement"][0].is_null());
   EXPECT_FALSE(s["box"]["final"][1].is_null());
   EXPECT_NO_THROW(json::parse(s.dump()));
-  std::remove(path.c_str());
 }
 
 TEST(Summary, EmptyRecordingGivesNullsNotErrors) {
