@@ -83,10 +83,7 @@ Subprocess& Processes::Restart(const std::string& log) {
     if (p.log != log) continue;
     if (p.process->running()) {
       p.process->Signal(SIGINT, true);
-      if (!p.process->Wait(10s)) {
-        p.process->Signal(SIGKILL, true);
-        p.process->Wait(10s);
-      }
+      p.process->Wait(10s);  // what is still running then, the destructor kills
     }
     ++p.restarts;
     p.process = std::make_unique<Subprocess>(p.argv, p.env, dir_ + "/" + log + "." + std::to_string(p.restarts) + ".log");

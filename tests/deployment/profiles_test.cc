@@ -85,7 +85,6 @@ TEST(DeploymentProfiles, MakePkiWritesSecureProfilesThatLoad) {
   EXPECT_NE(refused.output.find("inside the source tree"), std::string::npos) << refused.output;
 }
 
-// The per-host launch specs parse and list the roles' processes.
 // The command of every process of a launch spec under deploy/launch/, in order.
 std::vector<std::string> LaunchCommands(const std::string& file) {
   std::vector<std::string> commands;
@@ -94,6 +93,7 @@ std::vector<std::string> LaunchCommands(const std::string& file) {
   return commands;
 }
 
+// The per-host launch specs parse and list the roles' processes.
 TEST(DeploymentProfiles, HostLaunchSpecsListTheRoles) {
   EXPECT_EQ(LaunchCommands("robot_host.yaml"),
             (std::vector<std::string>{"hrp2_gateway", "pivot_control", "pivot_estimator"}));

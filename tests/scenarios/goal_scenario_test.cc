@@ -25,10 +25,8 @@ const json& GoalsOf(const SceneRun& r, std::size_t n) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.summary.value("fell", true), false);
   // The goal errors are taken when the goal ends; the box must still stand after the release.
-  const double tilt = r.summary.is_object() && r.summary.contains("box")
-                          ? r.summary["box"].value("final_tilt_rad", 10.0)
-                          : 10.0;
-  EXPECT_LE(tilt, 0.1) << "the box does not stand upright at the end";
+  const json tilt = r.summary.is_object() ? r.summary.value("/box/final_tilt_rad"_json_pointer, json()) : json();
+  EXPECT_TRUE(tilt.is_number() && tilt.get<double>() <= 0.1) << "the box does not stand upright at the end: " << tilt;
   const json& goals = r.summary.is_object() && r.summary.contains("goals") ? r.summary["goals"] : none;
   EXPECT_TRUE(goals.is_array() && goals.size() == n) << goals;
   return goals;
