@@ -505,12 +505,6 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   // from 0, so the last status alone (the last cycle's) undercounts; sum each plan's last count.
   long steps_total = 0, steps_planned_total = 0;
   for (const Joined* j : rows) {
-    if (j->status) {
-      if (last_status && j->status->plan_id != last_status->plan_id) {
-        steps_total += last_status->steps_done;
-        steps_planned_total += last_status->steps_planned;
-      }
-    }
     if (j->state) {
       if (!first_stamp) first_stamp = j->state->stamp;
       last_stamp = j->state->stamp;
@@ -520,7 +514,13 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       if (!first_truth) first_truth = &*j->truth;
       last_truth = &*j->truth;
     }
-    if (j->status) last_status = &*j->status;
+    if (j->status) {
+      if (last_status && j->status->plan_id != last_status->plan_id) {
+        steps_total += last_status->steps_done;
+        steps_planned_total += last_status->steps_planned;
+      }
+      last_status = &*j->status;
+    }
   }
   if (last_status) {
     steps_total += last_status->steps_done;
