@@ -40,7 +40,8 @@ class EstimateListener {
         [this](const ObjectEstimate& e, const pivot::mesh::SampleMeta&) {
           std::lock_guard<std::mutex> lock(mutex_);
           all_.push_back(e);
-        });
+        },
+        MatchEvents());
   }
   pivot::mesh::Node& node() { return node_; }
   // Topics of every endpoint seen in discovery (this process's and the others').
@@ -50,6 +51,15 @@ class EstimateListener {
   }
   // The estimator's writer matched: from now on no estimate is missed (volatile reader).
   bool WaitMatched() const { return reader_->WaitForWriters(1, std::chrono::seconds(30)); }
+  // Writers this reader has matched since it was created, counting each new match once. A
+  // killed writer stays matched until its participant's lease runs out, so the matched count
+  // alone cannot tell that a restarted estimator's writer has been matched too.
+  bool WaitForMatches(int n) const {
+    return WaitUntil([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return matches_ >= n;
+    }, std::chrono::seconds(30));
+  }
   std::vector<ObjectEstimate> All() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return all_;
@@ -68,10 +78,20 @@ class EstimateListener {
     };
     return o;
   }
+  pivot::mesh::ReaderEvents MatchEvents() {
+    pivot::mesh::ReaderEvents ev;
+    ev.on_matched = [this](int matched) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (matched > matched_now_) ++matches_;
+      matched_now_ = matched;
+    };
+    return ev;
+  }
   // Declared before the node: its DDS threads call back into them until it is destroyed.
   mutable std::mutex mutex_;
   std::vector<ObjectEstimate> all_;
   std::set<std::string> topics_;
+  int matched_now_ = 0, matches_ = 0;
   pivot::mesh::Node node_;
   pivot::mesh::ReaderBase* reader_ = nullptr;
 };
@@ -303,6 +323,10 @@ TEST(EstimatorProcess, ARestartedEstimatorRecoversFromTheLiveStream) {
   first->Signal(SIGKILL);
   ASSERT_EQ(ExitCode(*first, 10s), -SIGKILL);
   Subprocess second(Estimator(domain, "est53b"), {}, dir + "/estimator2.log");
+  // The writer seeing this listener is not enough: until the listener's reader has matched the
+  // new writer too it drops what it is sent, and gets back only the writer's last 16 (its
+  // history depth). Once, in CI, that left 16 estimates of the second cycle.
+  ASSERT_TRUE(listener.WaitForMatches(2)) << second.Output();
   OpenGate(second, gate_file);
   ASSERT_EQ(ExitCode(pub, 50s), 0) << pub.Output() << second.Output();
   ASSERT_TRUE(WaitUntil([&] { return listener.Reached(steps.last - 19); }, 20s)) << second.Output();
