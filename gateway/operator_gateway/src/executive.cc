@@ -32,6 +32,7 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
   };
   if (!validation.IsValid(why)) return false;
   if (cycle_primitives < 1) return fail("cycle_primitives must be >= 1");
+  if (!(off_axis_yaw_rad >= 0.0)) return fail("off_axis_yaw_rad must be >= 0");
   if (!(success_fraction > 0.0 && success_fraction <= 1.0))
     return fail("success_fraction must be in (0, 1] (is " + std::to_string(success_fraction) + ")");
   const struct {
@@ -173,6 +174,7 @@ void Executive::OnGoal(const GoalRequest& goal, double wall_s, Actions* out) {
   goal_start_known_ = have_status_;
   goal_start_stamp_ = have_status_ ? status_.stamp : 0.0;
   cycle_count_ = 0;
+  goal_start_yaw_ = box_.yaw;
   items_done_ = 0;
   plan_items_ = planned;
   if (!finish_cycle) plan_id_.clear();
@@ -253,10 +255,12 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
     Succeed(out);
     return;
   }
-  cycle_ = MakeCycle(model_.box, plan, robot_stance(), po, options_.cycle_primitives);
+  const int per_cycle =
+      YawExcursion(plan, goal_start_yaw_, target.yaw) > options_.off_axis_yaw_rad ? 1 : options_.cycle_primitives;
+  cycle_ = MakeCycle(model_.box, plan, robot_stance(), po, per_cycle);
   // Items still to do: this cycle's (its steps re-derived) and the plan's beyond the cycle.
   std::uint32_t rest = 0;
-  const std::size_t n = FirstCycleLength(plan.steps, options_.cycle_primitives);
+  const std::size_t n = FirstCycleLength(plan.steps, per_cycle);
   for (std::size_t i = n; i < plan.steps.size(); ++i)
     rest += plan.steps[i].type == pg::StepType::kStep || plan.steps[i].type == pg::StepType::kRotate;
   plan_items_ = static_cast<std::uint32_t>(cycle_.primitives + cycle_.robot_steps) + rest;

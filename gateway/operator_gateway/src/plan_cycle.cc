@@ -40,6 +40,19 @@ std::vector<Primitive> PrimitivesOf(const std::vector<pg::PivotStep>& items) {
   return out;
 }
 
+double YawExcursion(const pg::Plan& plan, double yaw_a, double yaw_b) {
+  const double span = pg::WrapAngle(yaw_b - yaw_a);
+  const double lo = std::min(0.0, span), hi = std::max(0.0, span);
+  double yaw = pg::WrapAngle(plan.initial.yaw - yaw_a);
+  double out = 0.0;
+  for (const Primitive& p : PrimitivesOf(plan.steps)) {
+    const double mid = yaw + 0.5 * p.beta_rad;
+    out = std::max({out, mid - hi, lo - mid});
+    yaw += p.beta_rad;
+  }
+  return out;
+}
+
 std::size_t FirstCycleLength(const std::vector<pg::PivotStep>& items, int max_primitives) {
   int rotates = 0;
   double inclined = 0.0;  // running sum of incline angles: 0 whenever the box is flat

@@ -196,6 +196,34 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
   EXPECT_GT(executing, 10);
 }
 
+// goal-lateral's goal: the box heads off the goal's yaw, so every cycle is one primitive; a
+// straight goal keeps two.
+TEST(Executive, AnOffAxisGoalRunsOnePrimitivePerCycle) {
+  FakeMesh m;
+  m.Status(Phase::kIdle, "");
+  m.GoalPlanned("aside", 0.68, 0.15, 0.0);
+  int cycles = 0;
+  while (m.exec().tracker().active() && cycles < 60) {
+    const std::size_t before = m.plans().size();
+    ASSERT_TRUE(m.RunLatestPlan());
+    const auto& p = m.plans()[before - 1];
+    int rotates = 0;
+    for (const auto& s : p.items) rotates += s.type == pg::StepType::kRotate;
+    EXPECT_EQ(rotates, 1) << "cycle " << cycles;
+    ++cycles;
+  }
+  EXPECT_EQ(m.updates().back().status, GoalStatus::kSucceeded) << m.updates().back().reason;
+  EXPECT_GT(cycles, 4);
+
+  FakeMesh straight;
+  straight.Status(Phase::kIdle, "");
+  straight.GoalPlanned("ahead", 0.88, 0.0, 0.0);
+  ASSERT_EQ(straight.plans().size(), 1u);
+  int rotates = 0;
+  for (const auto& s : straight.plans()[0].items) rotates += s.type == pg::StepType::kRotate;
+  EXPECT_EQ(rotates, 2);
+}
+
 TEST(Executive, SlipIsCorrectedByReplanning) {
   FakeMesh m;
   m.Status(Phase::kIdle, "");

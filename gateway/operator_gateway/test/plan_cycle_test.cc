@@ -138,3 +138,26 @@ TEST(PlanCycle, StepsOnlyAfterTheCyclesLastPrimitiveUnlessAskedForEach) {
   EXPECT_TRUE(step_between);  // the planner's rule steps after the first sway
   EXPECT_NEAR(end_only.predicted_final.yaw, each.predicted_final.yaw, 1e-12);
 }
+
+// The heading a plan takes the box along, against the goal's start and target yaw: a straight
+// waddle sways by beta but keeps its heading (its half primitives at the ends head beta/4
+// off); a move to the side heads off; the two-primitive turn in place stays between its yaws.
+TEST(PlanCycle, YawExcursionIsTheHeadingOutsideTheGoalsYawRange) {
+  const pg::FloorPose start{0.38, 0.0, 0.0};
+  const pg::Plan ahead = pg::PlanPivotSequence(kBox, start, {0.88, 0.0, 0.0}, Options());
+  ASSERT_TRUE(ahead.ok) << ahead.reason;
+  EXPECT_LT(og::YawExcursion(ahead, 0.0, 0.0), 5.0 * M_PI / 180.0);
+  const pg::Plan side = pg::PlanPivotSequence(kBox, start, {0.68, 0.15, 0.0}, Options());
+  ASSERT_TRUE(side.ok) << side.reason;
+  EXPECT_GT(og::YawExcursion(side, 0.0, 0.0), 20.0 * M_PI / 180.0);
+  pg::PlannerOptions wide = Options();
+  wide.position_tolerance_m = 0.06;  // goal-turn-in-place's
+  const pg::Plan turn = pg::PlanPivotSequence(kBox, start, {0.38, 0.0, 0.5236}, wide);
+  ASSERT_TRUE(turn.ok) << turn.reason;
+  EXPECT_LT(og::YawExcursion(turn, 0.0, 0.5236), 1e-9);
+  EXPECT_LT(og::YawExcursion(turn, 0.5236, 0.0), 1e-9);  // either order
+  // Measured from the goal's start: a replan of a turned box is off-axis from its first step.
+  const pg::Plan back = pg::PlanPivotSequence(kBox, {0.6, 0.15, 0.4}, {0.68, 0.15, 0.0}, Options());
+  ASSERT_TRUE(back.ok) << back.reason;
+  EXPECT_GT(og::YawExcursion(back, 0.0, 0.0), 0.2);
+}

@@ -396,7 +396,11 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
   const Eigen::Vector2d dm = mt - m0;
   const Eigen::Vector2d dm_box = Rot(-s0.yaw, dm);
   const double walk = dm.norm();
-  if (dm_box.x() < -o.position_tolerance_m) {
+  // A turn about the trailing near vertex takes the near edge's midpoint back by up to
+  // dy/2 sin|turn| (the vertex stays, the other one swings back): a target that far behind is a
+  // turn, not a backward walk.
+  const double turn_back = 0.5 * box.dy() * std::sin(std::min(std::abs(WrapAngle(yaw_change)), o.max_rotate_rad));
+  if (dm_box.x() < -o.position_tolerance_m - turn_back) {
     std::ostringstream os;
     os << "target puts the box's near face " << -dm_box.x()
        << " m behind where it is now; pivoting on the near vertices walks the box forward "
@@ -404,7 +408,7 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
     return reject(PlanStatus::kBehind, os.str());
   }
   const double bearing = std::atan2(dm_box.y(), dm_box.x());
-  if (walk > o.position_tolerance_m && std::abs(bearing) > o.max_goal_bearing_rad) {
+  if (walk > o.position_tolerance_m + turn_back && std::abs(bearing) > o.max_goal_bearing_rad) {
     std::ostringstream os;
     os << "target lies " << std::abs(bearing) / kDeg << " deg off the box's forward direction, "
        << "more than max_goal_bearing_rad (" << o.max_goal_bearing_rad / kDeg << " deg)";
@@ -425,18 +429,20 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
   // closed loop's execution error is a few millimetres; a goal that asks for less precision
   // lets the planner use plans that are exact only within it, e.g. a turn in place below).
   const double kAccept = std::max(0.1, 1.0 - 0.018 / o.position_tolerance_m);
-  auto consider = [&](Vertex first, std::vector<double> beta, bool no_steps = false) {
+  auto consider = [&](Vertex first, std::vector<double> beta, bool no_steps = false,
+                      double accept = -1.0) {
+    if (accept < 0.0) accept = kAccept;
     if (beta.empty() || static_cast<int>(beta.size()) > o.max_primitives) return;
     std::vector<Vertex> verts = Alternating(first, beta.size());
     ++plan.summary.candidates_tried;
     const double res = solver.Solve(verts, &beta, &plan.summary.solver_iterations);
-    if (res > kAccept) return;
+    if (res > accept) return;
     // Drop negligible primitives (each costs seconds of robot motion) and re-solve.
     for (int round = 0; round < 16 && o.min_rotate_rad > 0.0; ++round) {
       std::vector<Vertex> kv = verts;
       std::vector<double> kb = beta;
       if (!PruneOnce(o.min_rotate_rad, o.max_rotate_rad, &kv, &kb) || kb.empty()) break;
-      if (solver.Solve(kv, &kb, &plan.summary.solver_iterations) > kAccept) break;
+      if (solver.Solve(kv, &kb, &plan.summary.solver_iterations) > accept) break;
       verts = std::move(kv);
       beta = std::move(kb);
     }
@@ -467,6 +473,14 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
       std::abs(yaw_change) <= 2.0 * o.max_rotate_rad + o.yaw_tolerance_rad) {
     consider(yaw_change > 0.0 ? Vertex::kNearLeft : Vertex::kNearRight,
              {0.5 * yaw_change, 0.5 * yaw_change}, true);
+  }
+  // Finishing turn: one primitive about either near vertex, when what is left is about what a
+  // turn about it gives (the closed loop's last cycle: a few degrees to turn back, the box a
+  // centimetre or two off). The general guesses below start at three primitives, whose first
+  // one, run alone by the closed loop, could walk the box past the target. Accepted within half
+  // the tolerance: it has one unknown for three end-pose equations.
+  if (std::abs(yaw_change) <= o.max_rotate_rad && walk <= o.position_tolerance_m + turn_back) {
+    for (Vertex v : {Vertex::kNearRight, Vertex::kNearLeft}) consider(v, {yaw_change}, false, 0.5);
   }
   const double heading = s0.yaw + bearing;
   const double turn1 = WrapAngle(heading - s0.yaw);

@@ -215,6 +215,31 @@ TEST(PivotGeometryPlanner, TighterAngleBoundsStillReach) {
   CheckPlan(box, plan, o);
 }
 
+// The closed loop's last cycle of goal-lateral (Bullet, 24 Dec): the box 2 cm past the target
+// and 6.7 deg to turn back. A turn about the trailing near vertex (near_left for a clockwise
+// turn) takes the near face back; the near-vertex gait cannot walk back, so it is that one
+// primitive.
+TEST(PivotGeometryPlanner, AFinishingTurnMayTakeTheNearFaceBack) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.701, 0.157, 0.117}, target{0.68, 0.15, 0.0};
+  const Plan plan = PlanPivotSequence(box, start, target, PlannerOptions());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_EQ(plan.summary.primitives, 1);
+  const SequencePrediction pred = PredictSequence(box, start, plan.steps);
+  ASSERT_TRUE(pred.ok) << pred.error;
+  for (const PivotStep& s : plan.steps) {
+    if (s.type == StepType::kRotate) {
+      EXPECT_EQ(s.vertex, Vertex::kNearLeft);
+    }
+  }
+  EXPECT_LE(std::hypot(pred.final_pose.x - target.x, pred.final_pose.y - target.y), 0.5 * 0.02);
+  EXPECT_LE(std::abs(pred.final_pose.yaw - target.yaw), 0.5 * 0.05);
+  // As far back without the turn is a backward walk: refused.
+  const Plan back = PlanPivotSequence(box, start, FloorPose{0.68, 0.15, 0.117}, PlannerOptions());
+  EXPECT_FALSE(back.ok);
+  EXPECT_EQ(back.status, PlanStatus::kBehind) << back.reason;
+}
+
 TEST(PivotGeometryPlanner, RefusesBadInputsWithReasons) {
   const BoxGeometry box = PaperBox();
   const FloorPose start{0.4, 0.0, 0.0};

@@ -92,6 +92,12 @@ struct ExecutiveOptions {
   ValidationOptions validation;
   // Primitives per cycle (2: a right and a left pivot). Valid >= 1.
   int cycle_primitives = 2;
+  // A plan whose box heading (YawExcursion) leaves the range between the goal's start yaw and
+  // its target yaw by more than this runs one primitive per cycle (off-axis walks: the box
+  // heads away from both, the arms work at the edge of their reach and every cycle's drift is
+  // replanned sooner; in goal-lateral two-primitive cycles lost the box, one-primitive cycles
+  // reached the target). Default 10 deg. Valid >= 0.
+  double off_axis_yaw_rad = 10.0 * M_PI / 180.0;
   // Goal time limit in sim seconds from acceptance. Default 600 s. Valid > 0.
   double goal_time_limit_s = 600.0;
   // The controller's status silent this long while the robot's state advances: ABORTED [sim s].
@@ -243,6 +249,7 @@ class Executive {
   bool goal_start_known_ = false;
   double state_wall_ = 0.0;        // wall time the current state was entered
   int cycle_count_ = 0;
+  double goal_start_yaw_ = 0.0;  // the box's estimated yaw when the goal was accepted
   std::uint32_t items_done_ = 0;   // primitives + steps completed in earlier cycles
   std::uint32_t plan_items_ = 0;   // primitives + steps of the current full plan
   std::string plan_id_;            // plan of the running cycle

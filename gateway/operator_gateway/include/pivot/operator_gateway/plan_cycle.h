@@ -29,6 +29,12 @@ struct Primitive {
 // Primitives of an item list (incline, rotate, incline triples; step items skipped).
 std::vector<Primitive> PrimitivesOf(const std::vector<pg::PivotStep>& items);
 
+// How far the box's heading leaves the range between yaw_a and yaw_b (either order, the
+// shorter way round) along the plan, starting from plan.initial.yaw [rad, >= 0]. The heading
+// of a primitive is the middle of the yaw range it sweeps: a waddle's yaw sways by beta, its
+// heading stays.
+double YawExcursion(const pg::Plan& plan, double yaw_a, double yaw_b);
+
 // Number of items in the first cycle of `items`: up to and including the last item of the
 // `max_primitives`-th primitive, plus the step items directly after it. 0 for an empty list.
 // Step items before/between those primitives are included.
