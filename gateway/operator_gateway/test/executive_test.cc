@@ -156,6 +156,13 @@ og::Actions StatusThenGoal(og::Executive& e, double stamp, const std::string& id
   return a;
 }
 
+// Pivot primitives (rotate items) of a plan sent to the controller.
+int Primitives(const og::PlanRequest& plan) {
+  int n = 0;
+  for (const auto& s : plan.items) n += s.type == pg::StepType::kRotate;
+  return n;
+}
+
 }  // namespace
 
 TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
@@ -171,9 +178,7 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
     ASSERT_TRUE(m.RunLatestPlan());
     ++cycles;
     // Every plan is one cycle: at most two primitives.
-    const auto& p = m.plans()[before - 1];
-    int rotates = 0;
-    for (const auto& s : p.items) rotates += s.type == pg::StepType::kRotate;
+    const int rotates = Primitives(m.plans()[before - 1]);
     EXPECT_LE(rotates, 2);
     EXPECT_GE(rotates, 1);
   }
@@ -206,10 +211,7 @@ TEST(Executive, AnOffAxisGoalRunsOnePrimitivePerCycle) {
   while (m.exec().tracker().active() && cycles < 60) {
     const std::size_t before = m.plans().size();
     ASSERT_TRUE(m.RunLatestPlan());
-    const auto& p = m.plans()[before - 1];
-    int rotates = 0;
-    for (const auto& s : p.items) rotates += s.type == pg::StepType::kRotate;
-    EXPECT_EQ(rotates, 1) << "cycle " << cycles;
+    EXPECT_EQ(Primitives(m.plans()[before - 1]), 1) << "cycle " << cycles;
     ++cycles;
   }
   EXPECT_EQ(m.updates().back().status, GoalStatus::kSucceeded) << m.updates().back().reason;
@@ -219,9 +221,7 @@ TEST(Executive, AnOffAxisGoalRunsOnePrimitivePerCycle) {
   straight.Status(Phase::kIdle, "");
   straight.GoalPlanned("ahead", 0.88, 0.0, 0.0);
   ASSERT_EQ(straight.plans().size(), 1u);
-  int rotates = 0;
-  for (const auto& s : straight.plans()[0].items) rotates += s.type == pg::StepType::kRotate;
-  EXPECT_EQ(rotates, 2);
+  EXPECT_EQ(Primitives(straight.plans()[0]), 2);
 }
 
 TEST(Executive, SlipIsCorrectedByReplanning) {
