@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pivot/control_loop/control_loop.h"
+#include "pivot/operator_gateway/executive.h"
 #include "pivot/operator_gateway/plan_cycle.h"
 #include "pivot/pivot_geometry/pivot_planner.h"
 #include "pivot/robot_model/model.h"
@@ -60,8 +61,9 @@ int main(int argc, char** argv) {
   std::vector<double> goal;
   int max_cycles = 0;
   app.add_option("--goal", goal, "x y yaw: closed loop as the operator gateway runs it: plan with "
-                 "PlanPivotSequence from the hand-measured box pose, run the first cycle (two "
-                 "primitives and the steps after them) on a fresh loop, repeat")->expected(3);
+                 "PlanPivotSequence from the hand-measured box pose, run its first cycle (MakeCycle: "
+                 "two primitives, one when the plan heads off-axis, and the steps after them from "
+                 "the waist estimate's stance) on a fresh loop, repeat")->expected(3);
   app.add_option("--cycles", max_cycles, "with --goal: at most this many cycles (0: 40)");
   double max_rotate_deg = 0.0, max_step_m = 0.0, max_step_turn_deg = 0.0, tolerance_m = 0.02;
   app.add_option("--tolerance", tolerance_m, "with --goal: the goal's position tolerance, m (0.02)");
@@ -92,8 +94,14 @@ int main(int argc, char** argv) {
   namespace pg = pivot::pivot_geometry;
   const auto& bs = bullet.box.size;
   pg::BoxGeometry box(bs[0], bs[1], bs[2]);
-  auto plan_goal = [&](const pg::FloorPose& from, std::vector<pg::PivotStep>* out) {
+  // As operator_gateway_main and Executive::PlanCycle: the robot's stand-off from the scene's
+  // box pose (robot at the world origin), one primitive per cycle for off-axis plans.
+  const pivot::operator_gateway::ExecutiveOptions executive;
+  auto plan_goal = [&](const pg::FloorPose& from, const pivot::operator_gateway::Stance& robot,
+                       std::vector<pg::PivotStep>* out) {
     pg::PlannerOptions planner;
+    planner.robot_offset_x_m = -bullet.box.pose[0];
+    planner.robot_offset_y_m = -bullet.box.pose[1];
     if (max_rotate_deg > 0) planner.max_rotate_rad = max_rotate_deg * M_PI / 180.0;
     if (max_step_m > 0) planner.max_step_length_m = max_step_m;
     planner.position_tolerance_m = tolerance_m;
@@ -103,10 +111,11 @@ int main(int argc, char** argv) {
       std::printf("planner: %s\n", plan.reason.c_str());
       return false;
     }
-    // One cycle at a time, sliced as the operator gateway slices it.
-    out->assign(plan.steps.begin(),
-                plan.steps.begin() + static_cast<std::ptrdiff_t>(
-                                         pivot::operator_gateway::FirstCycleLength(plan.steps)));
+    // One cycle at a time, made as the operator gateway makes it.
+    const int per_cycle = pivot::operator_gateway::YawExcursion(plan, bullet.box.pose[2], goal[2]) >
+                                  executive.off_axis_yaw_rad
+                              ? 1 : executive.cycle_primitives;
+    *out = pivot::operator_gateway::MakeCycle(box, plan, robot, planner, per_cycle).items;
     std::printf("plan: %d primitives %d steps in full; cycle of %zu items\n", plan.summary.primitives,
                 plan.summary.robot_steps, out->size());
     for (const pg::PivotStep& s : plan.steps) {
@@ -122,7 +131,8 @@ int main(int argc, char** argv) {
   auto steps = pg::PaperTable2Sequence();
   for (int i = 0; i < steps_after; ++i)
     steps.push_back(pivot::pivot_geometry::PivotStep::RobotStep(step_distance, 0.0, step_lateral, step_turn));
-  if (!goal.empty() && !plan_goal({bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]}, &steps))
+  if (!goal.empty() && !plan_goal({bullet.box.pose[0], bullet.box.pose[1], bullet.box.pose[2]},
+                                  pivot::operator_gateway::Stance{}, &steps))
     return 1;
   int cycle = 1;
   auto& loop0 = *loop_ptr;
@@ -246,11 +256,15 @@ int main(int argc, char** argv) {
                   st.left_sole.translation().x(), st.left_sole.translation().y());
       if (goal.empty()) break;
       const double ex = goal[0] - m.x, ey = goal[1] - m.y;
-      if (std::hypot(ex, ey) <= tolerance_m && std::abs(std::remainder(goal[2] - m.yaw, 2 * M_PI)) <= 0.05) {
+      const double frac = executive.success_fraction;  // Executive::WithinTolerance
+      if (std::hypot(ex, ey) <= frac * tolerance_m && std::abs(std::remainder(goal[2] - m.yaw, 2 * M_PI)) <= frac * 0.05) {
         std::printf("goal reached (measured)\n");
         break;
       }
-      if (++cycle > (max_cycles > 0 ? max_cycles : 40) || !plan_goal(m, &steps)) break;
+      const pivot::operator_gateway::Stance robot{
+          st.base_estimate.translation().x(), st.base_estimate.translation().y(),
+          std::atan2(st.base_estimate.linear()(1, 0), st.base_estimate.linear()(0, 0))};
+      if (++cycle > (max_cycles > 0 ? max_cycles : 40) || !plan_goal(m, robot, &steps)) break;
       auto next = std::make_unique<pivot::control_loop::ControlLoop>(model, options);
       next->controller().SetStance(st.right_sole, st.left_sole, st.waist_height_target);
       if (!next->LoadPlan(box, m, steps, &why)) {
