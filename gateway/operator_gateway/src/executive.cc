@@ -256,7 +256,7 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
     return;
   }
   const int per_cycle =
-      YawExcursion(plan, goal_start_yaw_, target.yaw) > options_.off_axis_yaw_rad ? 1 : options_.cycle_primitives;
+      CyclePrimitives(plan, goal_start_yaw_, target.yaw, options_.cycle_primitives, options_.off_axis_yaw_rad);
   cycle_ = MakeCycle(model_.box, plan, robot_stance(), po, per_cycle);
   // Items still to do: this cycle's (its steps re-derived) and the plan's beyond the cycle.
   std::uint32_t rest = 0;

@@ -53,6 +53,11 @@ double YawExcursion(const pg::Plan& plan, double yaw_a, double yaw_b) {
   return out;
 }
 
+int CyclePrimitives(const pg::Plan& plan, double goal_start_yaw, double target_yaw, int primitives,
+                    double off_axis_yaw_rad) {
+  return YawExcursion(plan, goal_start_yaw, target_yaw) > off_axis_yaw_rad ? 1 : primitives;
+}
+
 std::size_t FirstCycleLength(const std::vector<pg::PivotStep>& items, int max_primitives) {
   int rotates = 0;
   double inclined = 0.0;  // running sum of incline angles: 0 whenever the box is flat

@@ -112,9 +112,8 @@ int main(int argc, char** argv) {
       return false;
     }
     // One cycle at a time, made as the operator gateway makes it.
-    const int per_cycle = pivot::operator_gateway::YawExcursion(plan, bullet.box.pose[2], goal[2]) >
-                                  executive.off_axis_yaw_rad
-                              ? 1 : executive.cycle_primitives;
+    const int per_cycle = pivot::operator_gateway::CyclePrimitives(
+        plan, bullet.box.pose[2], goal[2], executive.cycle_primitives, executive.off_axis_yaw_rad);
     *out = pivot::operator_gateway::MakeCycle(box, plan, robot, planner, per_cycle).items;
     std::printf("plan: %d primitives %d steps in full; cycle of %zu items\n", plan.summary.primitives,
                 plan.summary.robot_steps, out->size());

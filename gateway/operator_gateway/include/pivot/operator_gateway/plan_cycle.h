@@ -35,6 +35,12 @@ std::vector<Primitive> PrimitivesOf(const std::vector<pg::PivotStep>& items);
 // heading stays.
 double YawExcursion(const pg::Plan& plan, double yaw_a, double yaw_b);
 
+// Primitives of the plan's next cycle: 1 when its heading leaves the goal's yaw range (from
+// goal_start_yaw to target_yaw) by more than off_axis_yaw_rad (ExecutiveOptions), else
+// `primitives`.
+int CyclePrimitives(const pg::Plan& plan, double goal_start_yaw, double target_yaw, int primitives,
+                    double off_axis_yaw_rad);
+
 // Number of items in the first cycle of `items`: up to and including the last item of the
 // `max_primitives`-th primitive, plus the step items directly after it. 0 for an empty list.
 // Step items before/between those primitives are included.
