@@ -81,7 +81,7 @@ void AddMeshArgs(const MeshPlace& mesh, std::vector<std::string>* args) {
 }
 
 pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec, const MeshPlace& mesh,
-                                       const std::string& bin_dir) {
+                                       const std::string& bin_dir, std::uint64_t seed) {
   pivot::launch::LaunchSpec launch;
   launch.name = "scenario " + spec.name;
   auto common = [&](pivot::launch::ProcessSpec* p) { AddMeshArgs(mesh, &p->args); };
@@ -90,7 +90,7 @@ pivot::launch::LaunchSpec ProcessesFor(const pivot::scenario::ScenarioSpec& spec
   gw.command = "hrp2_gateway";
   const auto& b = spec.box;
   gw.args = {"--mode", pivot::scenario::ModeName(spec.mode), "--duration", Num(spec.time_limit_s),
-             "--seed", "1", "--force-noise", Num(spec.force_std),
+             "--seed", std::to_string(seed), "--force-noise", Num(spec.force_std),
              "--box-size", Num(b.size[0]), Num(b.size[1]), Num(b.size[2]),
              "--box-mass", Num(b.mass),
              "--box-pose", Num(b.pose[0]), Num(b.pose[1]), Num(b.pose[2]),
@@ -238,7 +238,7 @@ bool StatusFlowing(Progress& progress) {
 }
 
 int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
-                bool plots, bool console) {
+                bool plots, bool console, std::uint64_t seed) {
   pivot::scenario::ScenarioSpec spec;
   try {
     spec = pivot::scenario::LoadScenario(file);
@@ -324,7 +324,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   lo.bin_dir = pivot::launch::ExecutableDir();
   FILE* log = std::fopen(log_path.c_str(), "w");
   lo.out = log ? log : stderr;
-  auto launch = ProcessesFor(spec, mesh, lo.bin_dir);
+  auto launch = ProcessesFor(spec, mesh, lo.bin_dir, seed);
   if (spec.has_goals) {
     if (!fs::exists(fs::path(lo.bin_dir) / "operator_gateway") || !fs::exists(fs::path(lo.bin_dir) / "pivot")) {
       std::fprintf(stderr, "%s: a `goals:` scene needs operator_gateway and pivot in %s\n", file.c_str(),
@@ -606,9 +606,13 @@ void AddScenarioCommand(CLI::App& app, CliContext& context) {
   auto console = std::make_shared<bool>(false);
   cmd->add_flag("--console", *console, "also run the operator console (browser / Foxglove live view, on "
                                         "loopback) and the operator gateway, and print the console's address");
-  cmd->callback([&context, file, out, no_plots, console] {
-    context.run = [&context, file, out, no_plots, console] {
-      return RunScenario(context, *file, *out, !*no_plots, *console);
+  // The sensor-noise seed is not a scene key (DESIGN §7 fixes them): every scene runs on seed 1,
+  // so its result is reproducible; other seeds show how robust that result is.
+  auto seed = std::make_shared<std::uint64_t>(1);
+  cmd->add_option("--seed", *seed, "sensor noise seed of the simulator (default 1, as the tests run)");
+  cmd->callback([&context, file, out, no_plots, console, seed] {
+    context.run = [&context, file, out, no_plots, console, seed] {
+      return RunScenario(context, *file, *out, !*no_plots, *console, *seed);
     };
   });
 }
