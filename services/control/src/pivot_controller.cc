@@ -798,7 +798,17 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
     if (phase_ == Phase::kStep) {
       targets_.com_reference = stepper_.targets().com_reference + balance_.offset();
     } else {
-      if (balance_active && sb.valid && phase_ != Phase::kFault) balance_.Update(sb.p_s, com_nominal_);
+      if (balance_active && sb.valid && phase_ != Phase::kFault) {
+        const StaticBalanceResult sr =
+            o.balance_lateral_on_reference_com
+                ? ComputeStaticBalancePoint(ik_.com(), model_.total_mass(), hands, 2, o.gravity)
+                : StaticBalanceResult();
+        if (sr.valid) {
+          balance_.Update(Eigen::Vector2d(sb.p_s.x(), sr.p_s.y()), com_nominal_);
+        } else {
+          balance_.Update(sb.p_s, com_nominal_);
+        }
+      }
       if (phase_ != Phase::kManipulate) load_feedforward_.setZero();
       targets_.com_reference = com_nominal_ + balance_.offset() + load_feedforward_;
     }

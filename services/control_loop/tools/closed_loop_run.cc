@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--box-friction", bullet.box.friction, "");
   app.add_option("--pad-stiffness", bullet.pad_stiffness, "N/m");
   app.add_option("--pad-damping", bullet.pad_damping, "N s/m");
+  app.add_option("--foot-stiffness", bullet.foot_stiffness, "N/m per sole");
+  app.add_option("--foot-damping", bullet.foot_damping, "N s/m per sole");
   app.add_option("--pad-friction", bullet.pad_friction, "");
   app.add_option("--left-press", options.controller.left_press_depth, "m");
   app.add_option("--load-share", options.controller.vertical_load_share, "");
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--ff-lead", options.controller.balance_feedforward_lead, "s");
   app.add_option("--load-ramp", options.controller.load_ramp_duration, "s (0: off)");
   app.add_flag("!--no-ff", options.controller.balance_feedforward, "");
+  app.add_flag("!--balance-measured-y", options.controller.balance_lateral_on_reference_com,
+               "waist law on the measured CoM sideways too (ControllerOptions::balance_lateral_on_reference_com off)");
   app.add_option("--waist-height-weight", options.controller.ik.waist_height_weight, "");
   app.add_option("--max-vrate", options.controller.max_vertical_rate, "m/s");
   int start_delay = 0;
@@ -149,6 +153,9 @@ int main(int argc, char** argv) {
   double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
   double max_rot_r = 0.0, max_rot_l = 0.0;  // pads vs their targets in manipulation [rad]
   std::vector<double> ps_by_seg, ps_at_seg;  // max |p_s error| per segment and when
+  // Sideways rocking of the robot on its soles: range of the right-minus-left ankle normal force
+  // per segment of manipulation [N]: it swings by 300-500 N at each lift and landing of Table 2.
+  std::vector<double> dfz_min, dfz_max;
   double motion_end = -1.0, in_band_since = -1.0, recover_r = -1.0, recover_l = -1.0, band_l = -1.0;
   const auto w0 = std::chrono::steady_clock::now();
   for (int k = 0; k < n; ++k) {
@@ -189,6 +196,10 @@ int main(int argc, char** argv) {
         const auto i = static_cast<std::size_t>(o.segment_index);
         if (ps_by_seg.size() <= i) ps_by_seg.resize(i + 1, 0.0), ps_at_seg.resize(i + 1, 0.0);
         if (e > ps_by_seg[i]) ps_by_seg[i] = e, ps_at_seg[i] = sample.stamp;
+        if (dfz_min.size() <= i) dfz_min.resize(i + 1, 1e9), dfz_max.resize(i + 1, -1e9);
+        const double dfz = sample.ft[pivot::sim::kRightAnkle].force.z - sample.ft[pivot::sim::kLeftAnkle].force.z;
+        dfz_min[i] = std::min(dfz_min[i], dfz);
+        dfz_max[i] = std::max(dfz_max[i], dfz);
       }
       min_force = std::min(min_force, std::min(o.right_force, o.left_force));
       max_rot_r = std::max(max_rot_r, o.right_hand_rotation_error);
@@ -247,6 +258,16 @@ int main(int argc, char** argv) {
                   std::acos(std::clamp(Rm(2, 2), -1.0, 1.0)) * 180 / M_PI, o.box_measured_valid,
                   truth.box.position.x, truth.box.position.y,
                   pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI);
+      {
+        // Box heading two ways from the (true) pads: the line between them, and their normals
+        // (the right pad's normal is the box +y, the left one's -y).
+        const Eigen::Isometry3d pr = to_iso(sim.FramePose(f_rpad)), pl = to_iso(sim.FramePose(f_lpad));
+        const Eigen::Vector3d d = pl.translation() - pr.translation();
+        const Eigen::Vector3d ny = pr.linear().col(2) - pl.linear().col(2);
+        std::printf("      heading from the pad line %.2fdeg, from the pad normals %.2fdeg, truth %.2fdeg\n",
+                    (std::atan2(d.y(), d.x()) - M_PI / 2) * 180 / M_PI, (std::atan2(ny.y(), ny.x()) - M_PI / 2) * 180 / M_PI,
+                    pivot::sim::Yaw(truth.box.orientation) * 180 / M_PI);
+      }
       std::printf("      base estimate %.4f %.4f %.2fdeg truth %.4f %.4f %.2fdeg; feet target R %.4f %.4f L %.4f %.4f\n",
                   st.base_estimate.translation().x(), st.base_estimate.translation().y(),
                   std::atan2(st.base_estimate.linear()(1, 0), st.base_estimate.linear()(0, 0)) * 180 / M_PI,
@@ -286,6 +307,8 @@ int main(int argc, char** argv) {
               max_rot_r * 180 / M_PI, max_rot_l * 180 / M_PI);
   std::printf("max |p_s error| by segment:");
   for (std::size_t i = 0; i < ps_by_seg.size(); ++i) std::printf(" %zu:%.4f@%.2f", i, ps_by_seg[i], ps_at_seg[i]);
+  std::printf("\nankle normal force right - left, range by segment [N]:");
+  for (std::size_t i = 0; i < dfz_min.size(); ++i) std::printf(" %zu:%.0f", i, dfz_max[i] - dfz_min[i]);
   std::printf("\n");
   return 0;
 }

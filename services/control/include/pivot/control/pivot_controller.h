@@ -99,6 +99,19 @@ struct ControllerOptions {
   // seconds ahead, so p_s stays centred while the box lifts onto its vertex or lands, instead of
   // waiting for the integral waist law (paper §4.3), which then only removes the remainder.
   bool balance_feedforward = true;
+  // The sideways (y) component of the p_s the waist law regulates is taken with the reference
+  // robot's CoM (the posture the controller commands) and the measured hand forces, instead of
+  // the measured CoM; forward (x) stays measured. Why: the robot rocks sideways on its soles
+  // (a 0.5-0.6 s period), the measured CoM swings with it, and the rate-limited integral law,
+  // a quarter period behind, fed that swing until it grew and the robot fell: `./pivot demo`
+  // on noise seed 3 (`pivot scenario --seed 3`) swung +-5.5 cm and faulted on the balance margin
+  // 0.03 m short of the goal. With it that run succeeds and the 0.5 m goal holds on 4 of the
+  // seeds 1-5 (3 without; seed 4 then lost its grasp in the last cycle); goal-lateral 2 of 5
+  // either way. The reported p_s (ControllerOutputs::p_s, balance_margin) stays the measured
+  // one. Both components from the reference CoM held the 0.5 m goal on all five seeds but
+  // raised the paper scene's p_s error from 0.0169 to 0.0194 m and lost goal-lateral on seed 1
+  // (1 of 5). Default true.
+  bool balance_lateral_on_reference_com = true;
   double balance_feedforward_lead = 0.05;  // [s]
   double vertical_load_share = 1.0;   // fraction of the moment-balance load asked of the hands
   // Load transfers happen while the box is flat and the sequence clock holds: before a lift
