@@ -40,6 +40,7 @@ struct RunStats {
   std::string final_message;
   double max_load_desired = 0.0;  // [N] over the manipulation
   double final_mass_used = 0.0;   // ControllerOutputs::box_mass_used at the end
+  std::vector<double> waist_offset_y;  // every manipulation tick
   bool estimate_mass_used = false, estimate_grasp_used = false;  // at the end
   bool box_measured_valid = false;
   pivot_geometry::BoxPose3 box_measured, box_planned;  // at the end
@@ -54,6 +55,11 @@ struct Scene {
   double left_pad_stiffness = 0.0;     // KinematicPlant::left_pad_stiffness
   ObjectEstimateInput estimate;        // given to the controller every cycle
   int estimate_misfit_ticks = 0;       // ... with its residual RMS 10 sigma for this many first
+  // The measured waist swings sideways by this amplitude (0.55 s period) while the commanded
+  // posture does not: the robot rocking on its soles (ControllerOptions::
+  // balance_lateral_on_reference_com).
+  double base_sway_m = 0.0;
+  bool balance_lateral_on_reference_com = true;
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -68,6 +74,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   // Bullet closed-loop test (services/control_loop) runs them.
   o.vertical_load_gain = 0.0;
   o.balance_feedforward = false;
+  o.balance_lateral_on_reference_com = scene.balance_lateral_on_reference_com;
   PivotController c(m, o);
   const BoxGeometry& box = scene.box;
   std::mt19937 rng(42);
@@ -92,6 +99,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   pivot_geometry::BoxPose3 box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{box_x, 0, 0});
   for (int i = 0; i < max_ticks; ++i) {
     ControllerInputs in = plant.Sense(c, box, box_pose, o.grasp_height);
+    in.base_pose.translation().y() += scene.base_sway_m * std::sin(2.0 * M_PI * i * 0.005 / 0.55);
     if (scene.force_noise_std > 0.0) {
       Vector6d nr, nl;
       for (int k = 0; k < 6; ++k) {
@@ -129,6 +137,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
       r.max_load_desired = std::max(r.max_load_desired, out.vertical_load_desired);
       ++manip_n;
       r.max_hand_error_manip = std::max({r.max_hand_error_manip, out.right_hand_error, out.left_hand_error});
+      r.waist_offset_y.push_back(out.waist_offset.y());
       const double rot = std::max(out.right_hand_rotation_error, out.left_hand_rotation_error);
       if (r.rotation_error_at_grasp < 0.0) r.rotation_error_at_grasp = rot;
       r.max_rotation_error_manip = std::max(r.max_rotation_error_manip, rot);
@@ -199,6 +208,30 @@ TEST(PivotController, PaperTable2SequenceThenAStepPairClosedLoop) {
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.05, 1e-3);
   EXPECT_TRUE(r.joints_in_limits);
   EXPECT_LT(r.max_odometry_error, 5e-4);  // leg odometry vs the plant's true base
+}
+
+// The measured CoM swinging sideways with the robot's rocking (here the measured waist, +-2 cm
+// at 0.55 s) must not drive the sideways waist law: on the reference CoM its offset stays
+// where the hand forces put it without the swing; on the measured CoM it chases the swing.
+TEST(PivotController, TheSidewaysWaistLawDoesNotChaseTheRobotsRocking) {
+  // Largest difference of the sideways waist offset between a run with the swing and one without.
+  auto chase = [](bool on_reference) {
+    Scene still, sway;
+    still.balance_lateral_on_reference_com = sway.balance_lateral_on_reference_com = on_reference;
+    sway.base_sway_m = 0.02;
+    const RunStats a = RunPaperScene(0.38, 10.0, true, 6000, still);
+    const RunStats b = RunPaperScene(0.38, 10.0, true, 6000, sway);
+    EXPECT_EQ(b.final_phase, Phase::kDone) << b.final_message;
+    double d = 0.0;
+    for (std::size_t i = 0; i < std::min(a.waist_offset_y.size(), b.waist_offset_y.size()); ++i)
+      d = std::max(d, std::abs(a.waist_offset_y[i] - b.waist_offset_y[i]));
+    return d;
+  };
+  const double on = chase(true), off = chase(false);
+  std::printf("sideways waist offset moved by the swing: reference CoM %.2f mm, measured CoM %.2f mm\n",
+              1e3 * on, 1e3 * off);
+  EXPECT_GT(off, 0.005);
+  EXPECT_LT(on, 0.001);
 }
 
 TEST(PivotController, ReleasesOnlyOnceTheFloorCarriesTheBox) {
