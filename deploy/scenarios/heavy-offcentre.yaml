@@ -2,10 +2,10 @@
 # centre, the paper's Table 2 sequence and step pair, wrist force noise std 1 N. 4 kg (the
 # paper's box is 3 kg) with the CoM 2 cm towards the near face and 1 cm to the left; the bounds
 # are the must-show's (mass within 3 %, CoM horizontal within 1 cm, grasps within 5 mm of the
-# truth), on the last estimate, which is what summary.json holds. These bounds do NOT all hold
-# (exit 1: the grasps), so this scene is not in `./pivot test`. 24 Dec 2026: last estimate mass
-# +0.9 %, CoM 4.4 mm, grasps 24.0 / 11.0 mm; after the first pivot cycle (`estimator_offline
-# DIR/run.mcap`) +0.9 %, 20.7 mm, 43.7 / 12.9 mm. The box also ends 3.6 cm beyond the plan in x
+# truth) on the estimate after the first pivot cycle (summary estimator.after_first_cycle) and
+# on the last one. These bounds do NOT all hold (exit 1), so this scene is not in `./pivot test`.
+# 24 Dec 2026: after the first cycle mass +0.97 %, CoM 19.4 mm, grasps 45.6 / 11.3 mm
+# (residual 5.7 sigma); last +1.05 %, 4.8 mm, 25.3 / 15.5 mm. The box also ends 3.8 cm beyond the plan in x
 # (the controller asks the hands for the load of a centred CoM). The "grasps 3 cm off the nominal points" of the
 # must-show cannot be set up in a scene: its keys are fixed (DESIGN §7) and the controller
 # grasps at the plan's nominal points, so only the synthetic test has them
@@ -30,13 +30,12 @@ noise: {force_std: 1.0}
 expect:
   fell: false
   control.final_phase: DONE
-  estimator.mass.estimate: {min: 3.88, max: 4.12}
-  estimator.com.estimate[0]: {min: -0.03, max: -0.01}
-  estimator.com.estimate[1]: {min: 0.0, max: 0.02}
-  # The grasp truth is the nominal point within 0.5 mm along the face and in height (the pads
-  # sit 5 mm into the faces across them), so these say "within 5 mm of the truth".
-  estimator.grasp_offset_right.estimate[0]: {abs_max: 0.005}
-  estimator.grasp_offset_right.estimate[2]: {abs_max: 0.005}
-  estimator.grasp_offset_left.estimate[0]: {abs_max: 0.005}
-  estimator.grasp_offset_left.estimate[2]: {abs_max: 0.005}
+  estimator.after_first_cycle.mass_error_fraction: {abs_max: 0.03}
+  estimator.after_first_cycle.com_horizontal_error_m: {max: 0.01}
+  estimator.after_first_cycle.grasp_offset_right_error_m: {max: 0.005}
+  estimator.after_first_cycle.grasp_offset_left_error_m: {max: 0.005}
+  estimator.mass_error_fraction: {abs_max: 0.03}
+  estimator.com_horizontal_error_m: {max: 0.01}
+  estimator.grasp_offset_right_error_m: {max: 0.005}
+  estimator.grasp_offset_left_error_m: {max: 0.005}
   box.final_tilt_rad: {max: 0.1}

@@ -114,6 +114,43 @@ json Arr(const double* v, int n) {
 json Arr3(const Eigen::Vector3d& v) { return Arr(v.data(), 3); }
 json Null3() { return json{nullptr, nullptr, nullptr}; }
 
+// One ObjectEstimate against the truth: {mass, com, grasp_offset_right, grasp_offset_left} each
+// {estimate, truth} (an estimate only where valid and observable), the error figures of issue 6's
+// bounds (null where either side is missing), the fit and the estimator's message.
+json EstimateJson(const pivot::estimator::ObjectEstimate* e, const std::optional<double>& mass_truth,
+                  const std::optional<Eigen::Vector3d>& com_truth,
+                  const std::optional<Eigen::Vector3d>& grasp_truth_r,
+                  const std::optional<Eigen::Vector3d>& grasp_truth_l) {
+  const bool valid = e != nullptr && e->valid();
+  json j;
+  j["t_s"] = e ? Num(e->stamp()) : json(nullptr);
+  const bool mass_ok = valid && e->mass_observable();
+  j["mass"] = {{"estimate", mass_ok ? Num(e->mass()) : json(nullptr)},
+               {"truth", mass_truth ? Num(*mass_truth) : json(nullptr)}};
+  j["mass_error_fraction"] =
+      mass_ok && mass_truth && *mass_truth > 0.0 ? Num(e->mass() / *mass_truth - 1.0) : json(nullptr);
+  const bool com_ok = valid && e->com_observable();
+  j["com"] = {{"estimate", com_ok ? Arr(e->com().data(), 3) : Null3()},
+              {"truth", com_truth ? Arr3(*com_truth) : Null3()}};
+  j["com_horizontal_error_m"] =
+      com_ok && com_truth ? Num(std::hypot(e->com()[0] - com_truth->x(), e->com()[1] - com_truth->y()))
+                          : json(nullptr);
+  auto offset = [&](const char* name, const pivot::estimator::GraspOffset* o,
+                    const std::optional<Eigen::Vector3d>& truth) {
+    const bool ok = valid && o->observable();
+    j[name] = {{"estimate", ok ? Arr(o->position().data(), 3) : Null3()},
+               {"truth", truth ? Arr3(*truth) : Null3()}};
+    j[std::string(name) + "_error_m"] =
+        ok && truth ? Num((Eigen::Vector3d(o->position()[0], o->position()[1], o->position()[2]) - *truth).norm())
+                    : json(nullptr);
+  };
+  offset("grasp_offset_right", e ? &e->grasp_right() : nullptr, grasp_truth_r);
+  offset("grasp_offset_left", e ? &e->grasp_left() : nullptr, grasp_truth_l);
+  j["residual_rms_sigma"] = valid ? Num(e->residual_rms()) : json(nullptr);
+  j["message"] = e ? e->message().to_string() : std::string();
+  return j;
+}
+
 // Planar [x, y, yaw] of a box frame pose.
 Eigen::Vector3d Floor(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   pg::BoxPose3 pose;
@@ -309,11 +346,19 @@ const std::vector<std::string>& SummaryPaths() {
         p.push_back(std::string("contact_force.") + hand + "." + f);
       }
     }
-    for (const char* e : {"mass", "com", "grasp_offset_left", "grasp_offset_right"}) {
-      const std::string suffix = std::string(e) == "mass" ? "" : "[3]";
-      p.push_back(std::string("estimator.") + e + ".estimate" + suffix);
-      p.push_back(std::string("estimator.") + e + ".truth" + suffix);
+    for (const char* at : {"estimator.", "estimator.after_first_cycle."}) {
+      for (const char* e : {"mass", "com", "grasp_offset_left", "grasp_offset_right"}) {
+        const std::string suffix = std::string(e) == "mass" ? "" : "[3]";
+        p.push_back(std::string(at) + e + ".estimate" + suffix);
+        p.push_back(std::string(at) + e + ".truth" + suffix);
+      }
+      for (const char* f : {"t_s", "mass_error_fraction", "com_horizontal_error_m",
+                            "grasp_offset_left_error_m", "grasp_offset_right_error_m",
+                            "residual_rms_sigma", "message"}) {
+        p.push_back(std::string(at) + f);
+      }
     }
+    p.push_back("estimator.after_first_cycle.available");
     return p;
   }();
   return paths;
@@ -363,7 +408,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
 
   std::map<uint64_t, Joined> by_step;
   std::vector<pivot::control::PlanResult> plans;
-  std::optional<pivot::estimator::ObjectEstimate> estimate;
+  std::vector<pivot::estimator::ObjectEstimate> estimates;  // in log order
   std::map<std::string, GoalRecord> goal_states;
   std::map<std::string, std::array<double, 3>> goal_targets;  // from pivot/api/goal
   std::vector<TruthSample> truth_by_log;                      // in log-time order
@@ -456,7 +501,7 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
         continue;
       }
       ++n_estimate;
-      estimate = e;
+      estimates.push_back(std::move(e));
     } else if (topic == kGoalStateTopic) {
       pivot::api::GoalState g;
       if (!pivot::mcap::DecodeTyped<pivot::api::GoalStatePubSubType>(m, &g)) {
@@ -784,19 +829,33 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   }
 
   // ---- estimator ----
-  json est;
-  est["available"] = estimate.has_value();
-  const bool valid = estimate && estimate->valid();
-  est["mass"] = {{"estimate", valid && estimate->mass_observable() ? Num(estimate->mass()) : json(nullptr)},
-                 {"truth", last_truth ? Num(last_truth->box_mass) : json(nullptr)}};
-  est["com"] = {{"estimate", valid && estimate->com_observable() ? Arr(estimate->com().data(), 3) : Null3()},
-                {"truth", last_truth ? Arr3(last_truth->box_com) : Null3()}};
-  auto offset = [&](const pivot::estimator::GraspOffset* o, const std::optional<Eigen::Vector3d>& truth) {
-    return json{{"estimate", o && valid && o->observable() ? Arr(o->position().data(), 3) : Null3()},
-                {"truth", truth ? Arr3(*truth) : Null3()}};
-  };
-  est["grasp_offset_right"] = offset(estimate ? &estimate->grasp_right() : nullptr, grasp_truth_r);
-  est["grasp_offset_left"] = offset(estimate ? &estimate->grasp_left() : nullptr, grasp_truth_l);
+  // "After the first full pivot cycle" (issue 6): the first estimate whose newest sample is at or
+  // after the first PHASE_STEP status, i.e. the estimate of the cycle's data with the step's
+  // data not in it yet (estimator_offline prints the same one).
+  std::optional<uint64_t> first_step;
+  for (const auto& [step, j] : by_step) {
+    if (j.status && j.status->phase == pivot::control::PHASE_STEP) {
+      first_step = step;
+      break;
+    }
+  }
+  const pivot::estimator::ObjectEstimate* after_cycle = nullptr;
+  for (const auto& e : estimates) {
+    if (first_step && e.step() >= *first_step) {
+      after_cycle = &e;
+      break;
+    }
+  }
+  const std::optional<double> mass_truth =
+      last_truth ? std::optional<double>(last_truth->box_mass) : std::nullopt;
+  const std::optional<Eigen::Vector3d> com_truth =
+      last_truth ? std::optional<Eigen::Vector3d>(last_truth->box_com) : std::nullopt;
+  json est = EstimateJson(estimates.empty() ? nullptr : &estimates.back(), mass_truth, com_truth,
+                          grasp_truth_r, grasp_truth_l);
+  est["available"] = !estimates.empty();
+  json first = EstimateJson(after_cycle, mass_truth, com_truth, grasp_truth_r, grasp_truth_l);
+  first["available"] = after_cycle != nullptr;
+  est["after_first_cycle"] = first;
   s["estimator"] = est;
 
   // ---- timing ----
@@ -917,6 +976,25 @@ std::string SummaryReport(const nlohmann::json& s) {
     << Fmt(At(s, {"pivot_contact", "vertex_clearance_max_m"}), 5) << " m, on the floor "
     << Fmt(At(s, {"pivot_contact", "floor_contact_fraction"}), 3) << " of "
     << Fmt(At(s, {"pivot_contact", "rotating_samples"})) << " samples\n";
+  if (At(s, {"estimator", "available"}) == true) {
+    // Errors against the truth, in the units of issue 6's bounds (3 %, 1 cm, 5 mm).
+    auto line = [&](const char* label, const json& e) {
+      auto mm = [&](const char* k) {
+        const json& v = At(e, {k});
+        return v.is_number() ? Fmt(json(v.get<double>() * 1e3), 1) + " mm" : std::string("-");
+      };
+      const json& m = At(e, {"mass_error_fraction"});
+      o << label << " (t " << Fmt(At(e, {"t_s"}), 2) << " s): mass " << Fmt(At(e, {"mass", "estimate"}), 3)
+        << " kg (" << (m.is_number() ? (m.get<double>() >= 0.0 ? "+" : "") + Fmt(json(m.get<double>() * 100.0), 2) + " %"
+                        : std::string("-"))
+        << "), CoM horizontal " << mm("com_horizontal_error_m") << ", grasps right "
+        << mm("grasp_offset_right_error_m") << " left " << mm("grasp_offset_left_error_m")
+        << ", residual " << Fmt(At(e, {"residual_rms_sigma"}), 2) << " sigma\n";
+    };
+    const json& first = At(s, {"estimator", "after_first_cycle"});
+    if (At(first, {"available"}) == true) line("  estimator            after the first cycle", first);
+    line("  estimator            last estimate", At(s, {"estimator"}));
+  }
   o << "  control              final phase " << Fmt(At(s, {"control", "final_phase"}))
     << ", plan accepted " << Fmt(At(s, {"plan", "accepted"}));
   if (At(s, {"plan", "reason"}).is_string() && !At(s, {"plan", "reason"}).get<std::string>().empty()) {

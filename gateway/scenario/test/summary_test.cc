@@ -83,7 +83,7 @@ TEST_F(SummaryTest, TimeFallSamples) {
   EXPECT_EQ(S()["samples"]["state"], kSteps + 1);  // the re-sent state counts as a message
   EXPECT_EQ(S()["samples"]["truth"], kSteps);
   EXPECT_EQ(S()["samples"]["status"], kSteps);
-  EXPECT_EQ(S()["samples"]["estimate"], 2);
+  EXPECT_EQ(S()["samples"]["estimate"], 3);
   EXPECT_EQ(S()["samples"]["goal_state"], 4);
   EXPECT_EQ(S()["samples"]["plan_result"], 1);
   EXPECT_EQ(S()["samples"]["decode_errors"], 1);
@@ -184,6 +184,24 @@ TEST_F(SummaryTest, EstimatorAgainstTruth) {
     const Eigen::Vector3d left = fx_->pad_l - fx_->box0 - fx_->geom.GraspPoint(false, 0.62);
     EXPECT_NEAR(e["grasp_offset_left"]["truth"][i].get<double>(), left[i], 1e-12);
   }
+  // The error figures of the estimator's bounds, and the fit.
+  EXPECT_NEAR(e["mass_error_fraction"].get<double>(), 0.1 / 3.0, 1e-12);
+  EXPECT_NEAR(e["com_horizontal_error_m"].get<double>(), std::hypot(0.001, 0.002), 1e-12);
+  const Eigen::Vector3d right_error =
+      Eigen::Vector3d(0.011, -0.001, 0.029) - Eigen::Vector3d(fx_->offset_r[0], fx_->offset_r[1], fx_->offset_r[2]);
+  EXPECT_NEAR(e["grasp_offset_right_error_m"].get<double>(), right_error.norm(), 1e-12);
+  EXPECT_TRUE(e["grasp_offset_left_error_m"].is_null());  // no number for an unobservable one
+  EXPECT_DOUBLE_EQ(e["residual_rms_sigma"].get<double>(), 1.0);
+  EXPECT_EQ(e["message"], "not observable yet: grasp_left");
+  // After the first pivot cycle: the first estimate at or after the first PHASE_STEP status
+  // (k = 270, the step run starting at k = 260), not the last one.
+  const json& f = e["after_first_cycle"];
+  EXPECT_EQ(f["available"], true);
+  EXPECT_DOUBLE_EQ(f["mass"]["estimate"].get<double>(), 3.15);
+  EXPECT_NEAR(f["mass_error_fraction"].get<double>(), 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(f["residual_rms_sigma"].get<double>(), 4.0);
+  EXPECT_NEAR(f["t_s"].get<double>(), e["t_s"].get<double>() - 30 * 0.005, 1e-9);
+  EXPECT_EQ(f["grasp_offset_right"]["truth"], e["grasp_offset_right"]["truth"]);
 }
 
 TEST_F(SummaryTest, GoalsTimingPlanControl) {
@@ -296,6 +314,11 @@ TEST_F(SummaryTest, ExpectationsPassAndFail) {
   EXPECT_NE(report.find("FAIL  goals[1].status == \"SUCCEEDED\"  (actual \"REJECTED\")"),
             std::string::npos) << report;
   EXPECT_NE(report.find("goal g2  REJECTED"), std::string::npos) << report;
+  // The estimator's two lines, in the units of its bounds (left grasp not observable: "-").
+  EXPECT_NE(report.find("estimator            after the first cycle (t 1.85 s): mass 3.150 kg "
+                        "(+5.00 %), CoM horizontal 2.2 mm"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("left -, residual 1.00 sigma"), std::string::npos) << report;
 
   // Written file: pretty JSON that parses back to the same value.
   const std::string out = TempPath("summary.json");
@@ -354,6 +377,8 @@ TEST(Summary, RefusedPlanFaultAndPlannedFinalFromTheSpec) {
   EXPECT_TRUE(s["timing"]["rtf"].is_null());
   EXPECT_EQ(s["estimator"]["available"], false);
   EXPECT_TRUE(s["estimator"]["mass"]["estimate"].is_null());
+  EXPECT_EQ(s["estimator"]["after_first_cycle"]["available"], false);
+  EXPECT_TRUE(s["estimator"]["after_first_cycle"]["mass_error_fraction"].is_null());
   EXPECT_DOUBLE_EQ(s["estimator"]["mass"]["truth"].get<double>(), 3.0);
   EXPECT_TRUE(s["goals"].empty());
   EXPECT_EQ(s["goals_total"], 0);

@@ -281,11 +281,16 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     pending = st;
     have_pending = true;
 
-    if (opt.estimator && (k == 100 || k == 300)) {
+    // k = 270 is the first estimate at or after the first PHASE_STEP status (k = 260): the
+    // summary's "after the first pivot cycle" one.
+    if (opt.estimator && (k == 100 || k == 270 || k == 300)) {
       pivot::estimator::ObjectEstimate e;
       e.step(step);
-      e.valid(k == 300);
-      e.mass(k == 300 ? 3.1 : 9.0);
+      e.stamp(kStamp0 + kDt * step);
+      e.valid(k != 100);
+      e.mass(k == 300 ? 3.1 : k == 270 ? 3.15 : 9.0);
+      e.residual_rms(k == 270 ? 4.0 : 1.0);
+      e.message(k == 270 ? "all observable" : "not observable yet: grasp_left");
       e.mass_observable(true);
       e.com({0.001, 0.002, 0.61});
       e.com_observable(true);
