@@ -70,16 +70,14 @@ TEST(GoalScenarioTest, ASecondGoalPreemptsTheFirstAndSucceeds) {
   ExpectSucceededWithinTolerance(goals[1]);
 }
 
-// +30 deg of yaw in place, with the 6 cm position tolerance a turn about the near vertices
-// needs (deploy/scenarios/goal-turn-in-place.yaml says why: the turn drifts the box about
-// 4 cm sideways). The yaw tolerance is the default 0.05 rad. Truth, not the gateway's estimate.
-TEST(GoalScenarioTest, ThirtyDegreesInPlaceSucceedsWithinItsTolerance) {
+// +30 deg of yaw in place with the default tolerances (0.02 m, 0.05 rad): near_left - far_right -
+// near_left (deploy/scenarios/goal-turn-in-place.yaml says why: near vertices alone drift the
+// box 4-5 cm sideways). Truth, not the gateway's estimate.
+TEST(GoalScenarioTest, ThirtyDegreesInPlaceSucceedsWithinTheGoalTolerance) {
   const SceneRun r = RunGoalScene("goal-turn-in-place", 58);
   const json& goals = GoalsOf(r, 1);
   if (goals.size() != 1) return;
-  EXPECT_EQ(goals[0].value("status", ""), "SUCCEEDED") << goals[0];
-  EXPECT_LE(goals[0].value("error_m", 1.0), 0.06) << goals[0];
-  EXPECT_LE(goals[0].value("error_yaw_rad", 1.0), 0.05) << goals[0];
+  ExpectSucceededWithinTolerance(goals[0]);
 }
 
 // 0.3 m ahead and 0.15 m to the left, the default tolerances: the box heads about 27 deg off

@@ -118,9 +118,12 @@ TEST(PlanCycle, RefusesAPlanThatIsNotOk) {
 }
 
 TEST(PlanCycle, StepsOnlyAfterTheCyclesLastPrimitiveUnlessAskedForEach) {
-  // A turn in place: the first primitive sways the box more than half the yaw trigger.
+  // A turn in place about the near vertices: the first primitive sways the box more than half
+  // the yaw trigger (near - far - near's first quarter turn does not).
   const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.38, 0.0, 0.5236};
-  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  pg::PlannerOptions near_only = Options();
+  near_only.far_vertex_turns = false;
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, near_only);
   ASSERT_TRUE(plan.ok) << plan.reason;
   auto last_rotate = [](const std::vector<pg::PivotStep>& items) {
     int last = -1;

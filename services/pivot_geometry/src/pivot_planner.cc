@@ -1,6 +1,7 @@
 #include "pivot/pivot_geometry/pivot_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -48,15 +49,15 @@ class Solver {
  public:
   Solver(const BoxGeometry& box, const P2& start, const P2& target, const PlannerOptions& o)
       : start_(start), target_(target), o_(o) {
-    const Eigen::Vector3d r = box.BottomVertex(Vertex::kNearRight);
-    const Eigen::Vector3d l = box.BottomVertex(Vertex::kNearLeft);
-    vr_ = Eigen::Vector2d(r.x(), r.y());
-    vl_ = Eigen::Vector2d(l.x(), l.y());
+    for (Vertex v : {Vertex::kNearRight, Vertex::kNearLeft, Vertex::kFarRight, Vertex::kFarLeft}) {
+      const Eigen::Vector3d b = box.BottomVertex(v);
+      vertices_[static_cast<size_t>(v)] = Eigen::Vector2d(b.x(), b.y());
+    }
     w_ = Eigen::Vector3d(1.0 / o.position_tolerance_m, 1.0 / o.position_tolerance_m,
                          1.0 / o.yaw_tolerance_rad);
   }
 
-  Eigen::Vector2d V(Vertex v) const { return v == Vertex::kNearRight ? vr_ : vl_; }
+  const Eigen::Vector2d& V(Vertex v) const { return vertices_[static_cast<size_t>(v)]; }
 
   // Weighted residual of the end pose; J (3 x N) if requested.
   Eigen::Vector3d Residual(const std::vector<Vertex>& verts, const std::vector<double>& beta,
@@ -147,7 +148,7 @@ class Solver {
  private:
   P2 start_, target_;
   PlannerOptions o_;
-  Eigen::Vector2d vr_, vl_;
+  std::array<Eigen::Vector2d, 4> vertices_;  // bottom vertices (box frame xy), Vertex order
   Eigen::Vector3d w_;
   mutable std::vector<Eigen::Vector2d> nus_;
 };
@@ -252,8 +253,9 @@ std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
   for (size_t i = 0; i < betas.size(); ++i) {
     const Vertex v = verts[i];
     const double beta = betas[i];
+    const bool far = v == Vertex::kFarRight || v == Vertex::kFarLeft;
     const Eigen::Vector3d axis = PaperInclineAxis(v);
-    const double alpha = LiftingSign(box, v, axis) * o.incline_angle_rad;
+    const double alpha = LiftingSign(box, v, axis) * (far ? o.far_incline_angle_rad : o.incline_angle_rad);
     steps.push_back(PivotStep::Incline(v, axis, alpha, o.incline_duration_s));
     steps.push_back(PivotStep::Rotate(v, beta, RotateDuration(beta, o)));
     steps.push_back(PivotStep::Incline(v, axis, -alpha, o.incline_duration_s));
@@ -298,6 +300,8 @@ bool PlannerOptions::IsValid(std::string* why) const {
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v > lo && v <= hi; };
   if (!in(incline_angle_rad, 0.0, 15.0 * kDeg))
     return fail("incline_angle_rad must be in (0, 15 deg]");
+  if (!in(far_incline_angle_rad, 0.0, 15.0 * kDeg))
+    return fail("far_incline_angle_rad must be in (0, 15 deg]");
   if (!in(max_rotate_rad, 0.0, 30.0 * kDeg)) return fail("max_rotate_rad must be in (0, 30 deg]");
   if (!std::isfinite(min_rotate_rad) || min_rotate_rad < 0.0 || min_rotate_rad >= max_rotate_rad)
     return fail("min_rotate_rad must be in [0, max_rotate_rad)");
@@ -429,11 +433,10 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
   // closed loop's execution error is a few millimetres; a goal that asks for less precision
   // lets the planner use plans that are exact only within it, e.g. a turn in place below).
   const double kAccept = std::max(0.1, 1.0 - 0.018 / o.position_tolerance_m);
-  auto consider = [&](Vertex first, std::vector<double> beta, bool no_steps = false,
-                      double accept = -1.0) {
+  auto consider_on = [&](std::vector<Vertex> verts, std::vector<double> beta, bool no_steps,
+                         double accept) {
     if (accept < 0.0) accept = kAccept;
     if (beta.empty() || static_cast<int>(beta.size()) > o.max_primitives) return;
-    std::vector<Vertex> verts = Alternating(first, beta.size());
     ++plan.summary.candidates_tried;
     const double res = solver.Solve(verts, &beta, &plan.summary.solver_iterations);
     if (res > accept) return;
@@ -456,6 +459,11 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
       best.no_steps = no_steps;
     }
   };
+  auto consider = [&](Vertex first, std::vector<double> beta, bool no_steps = false,
+                      double accept = -1.0) {
+    std::vector<Vertex> verts = Alternating(first, beta.size());
+    consider_on(std::move(verts), std::move(beta), no_steps, accept);
+  };
 
   // Turn in place with two primitives. To first order a primitive of beta about a near vertex
   // moves the box centre by beta * (-+dy/2, dx/2) in the box frame, so any such turn drifts the
@@ -473,6 +481,24 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
       std::abs(yaw_change) <= 2.0 * o.max_rotate_rad + o.yaw_tolerance_rad) {
     consider(yaw_change > 0.0 ? Vertex::kNearLeft : Vertex::kNearRight,
              {0.5 * yaw_change, 0.5 * yaw_change}, true);
+  }
+  // Turn in place within the default 2 cm (far_vertex_turns): a turn about the far vertex
+  // diagonal to a near one drifts the box by the opposite amount, so near - far - near with a
+  // quarter, a half and a quarter of the turn stays in place (30 deg of the paper's box: 0.9 mm
+  // before the solve) and the solve makes it exact. The near vertex is the one whose turn moves
+  // the box away from the robot, as above; the far incline is only far_incline_angle_rad (it
+  // tilts the box away from the robot, which takes the grasp points out of the arms' reach at
+  // 5 deg). No step items either: the controller's follow step turns the robot after it.
+  // Only for goals in place (the box centre within the tolerance of where it is): the closed
+  // loop's replans of a walk keep to the near-vertex gait.
+  if (o.far_vertex_turns && (st.c - s0.c).norm() <= o.position_tolerance_m &&
+      std::abs(yaw_change) >= 10.0 * kDeg &&
+      std::abs(yaw_change) <= 2.0 * o.max_rotate_rad + o.yaw_tolerance_rad) {
+    const bool ccw = yaw_change > 0.0;
+    const Vertex near = ccw ? Vertex::kNearLeft : Vertex::kNearRight;
+    const Vertex far = ccw ? Vertex::kFarRight : Vertex::kFarLeft;
+    consider_on({near, far, near}, {0.25 * yaw_change, 0.5 * yaw_change, 0.25 * yaw_change}, true,
+                -1.0);
   }
   // Finishing turn: one primitive about either near vertex, when what is left is about what a
   // turn about it gives (the closed loop's last cycle: a few degrees to turn back, the box a

@@ -55,6 +55,7 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
   };
   int primitives = 0;
   bool prev_was_step = false;
+  bool far_vertex = false;
   for (size_t i = 0; i < segs.size();) {
     const PivotStep& s = segs[i].step;
     if (s.type == StepType::kStep) {
@@ -75,13 +76,17 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
     prev_was_step = false;
     ASSERT_LE(i + 3, segs.size());
     const Vertex v = s.vertex;
-    EXPECT_TRUE(v == Vertex::kNearRight || v == Vertex::kNearLeft);
+    // Far vertices only in the step-free turns in place (far_vertex_turns).
+    const bool far = v == Vertex::kFarRight || v == Vertex::kFarLeft;
+    if (far) far_vertex = true;
+    EXPECT_TRUE(!far || o.far_vertex_turns);
     EXPECT_EQ(segs[i].step.type, StepType::kIncline);
     EXPECT_EQ(segs[i + 1].step.type, StepType::kRotate);
     EXPECT_EQ(segs[i + 2].step.type, StepType::kIncline);
     EXPECT_EQ(segs[i + 1].step.vertex, v);
     EXPECT_EQ(segs[i + 2].step.vertex, v);
-    EXPECT_NEAR(std::abs(segs[i].step.angle_rad), o.incline_angle_rad, 1e-12);
+    EXPECT_NEAR(std::abs(segs[i].step.angle_rad), far ? o.far_incline_angle_rad : o.incline_angle_rad,
+                1e-12);
     EXPECT_LE(std::abs(segs[i + 1].step.angle_rad), o.max_rotate_rad + 1e-12);
     EXPECT_GE(std::abs(segs[i + 1].step.angle_rad), o.min_rotate_rad * 0.999);
     ++primitives;
@@ -89,6 +94,12 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
   }
   EXPECT_EQ(primitives, plan.summary.primitives);
   EXPECT_EQ(pred.robot_steps, plan.summary.robot_steps);
+  if (far_vertex) {
+    // A turn in place has no step items: the controller's follow step turns the robot after it.
+    EXPECT_EQ(plan.summary.robot_steps, 0);
+    EXPECT_NEAR(plan.summary.duration_s, pred.trajectory.duration(), 1e-9);
+    return;
+  }
   // At the end the box has not run away from the robot by more than D.
   EXPECT_FALSE(needs_step(pred.final_pose));
   // The robot is still behind the box, about robot_offset away, facing it.
@@ -195,6 +206,46 @@ TEST(PivotGeometryPlanner, TurnInPlaceWithAWideToleranceIsTwoPrimitivesAwayFromT
   const Plan tight = PlanPivotSequence(box, start, Compose(start, 0.0, 0.0, 30.0 * kDeg));
   ASSERT_TRUE(tight.ok) << tight.reason;
   EXPECT_GT(tight.summary.primitives, 2);
+}
+
+// With the default 2 cm a turn in place is near - far - near: a quarter of the turn about the
+// near vertex that moves the box away from the robot, half about the far vertex diagonal to it
+// (whose drift cancels the near ones'), a quarter about the near one again; the far incline is
+// far_incline_angle_rad and lifts the box onto that vertex. Without far_vertex_turns the planner
+// falls back to a longer near-vertex manoeuvre.
+TEST(PivotGeometryPlanner, TurnInPlaceWithTheDefaultToleranceIsNearFarNear) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.38, 0.0, 0.0};
+  for (const double turn : {30.0 * kDeg, -30.0 * kDeg, 20.0 * kDeg, -12.0 * kDeg}) {
+    SCOPED_TRACE(::testing::Message() << "turn " << turn / kDeg << " deg");
+    const PlannerOptions o;
+    const FloorPose target = Compose(start, 0.0, 0.0, turn);
+    const Plan plan = PlanPivotSequence(box, start, target, o);
+    CheckPlan(box, plan, o);
+    ASSERT_EQ(plan.summary.primitives, 3);
+    ASSERT_EQ(plan.steps.size(), 9u);
+    const Vertex near = turn > 0.0 ? Vertex::kNearLeft : Vertex::kNearRight;
+    const Vertex far = turn > 0.0 ? Vertex::kFarRight : Vertex::kFarLeft;
+    EXPECT_EQ(plan.steps[1].vertex, near);
+    EXPECT_EQ(plan.steps[4].vertex, far);
+    EXPECT_EQ(plan.steps[7].vertex, near);
+    for (int k : {1, 4, 7}) EXPECT_GT(plan.steps[static_cast<size_t>(k)].angle_rad * turn, 0.0);
+    EXPECT_NEAR(plan.steps[4].angle_rad, 0.5 * turn, 0.1 * std::abs(turn));
+    EXPECT_NEAR(std::abs(plan.steps[3].angle_rad), o.far_incline_angle_rad, 1e-12);
+    EXPECT_EQ(LiftingSign(box, far, plan.steps[3].axis) * plan.steps[3].angle_rad > 0.0, true);
+    EXPECT_LE(plan.summary.position_error_m, 0.1 * o.position_tolerance_m);
+    EXPECT_LE(plan.summary.yaw_error_rad, 0.1 * o.yaw_tolerance_rad);
+
+    PlannerOptions near_only;
+    near_only.far_vertex_turns = false;
+    const Plan fallback = PlanPivotSequence(box, start, target, near_only);
+    ASSERT_TRUE(fallback.ok) << fallback.reason;
+    for (const PivotStep& st : fallback.steps) {
+      EXPECT_TRUE(st.type == StepType::kStep || st.vertex == Vertex::kNearRight ||
+                  st.vertex == Vertex::kNearLeft);
+    }
+    EXPECT_GT(fallback.summary.duration_s, plan.summary.duration_s);
+  }
 }
 
 TEST(PivotGeometryPlanner, TrivialGoalNeedsNoSteps) {
