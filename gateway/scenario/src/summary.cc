@@ -117,7 +117,8 @@ json Null3() { return json{nullptr, nullptr, nullptr}; }
 // One ObjectEstimate against the truth: {mass, com, grasp_offset_right, grasp_offset_left} each
 // {estimate, truth} (an estimate only where valid and observable), the error figures of issue 6's
 // bounds (null where either side is missing), the fit and the estimator's message.
-json EstimateJson(const pivot::estimator::ObjectEstimate* e, const std::optional<double>& mass_truth,
+json EstimateJson(const pivot::estimator::ObjectEstimate* e,
+                  const std::optional<double>& mass_truth,
                   const std::optional<Eigen::Vector3d>& com_truth,
                   const std::optional<Eigen::Vector3d>& grasp_truth_r,
                   const std::optional<Eigen::Vector3d>& grasp_truth_l) {
@@ -127,22 +128,25 @@ json EstimateJson(const pivot::estimator::ObjectEstimate* e, const std::optional
   const bool mass_ok = valid && e->mass_observable();
   j["mass"] = {{"estimate", mass_ok ? Num(e->mass()) : json(nullptr)},
                {"truth", mass_truth ? Num(*mass_truth) : json(nullptr)}};
-  j["mass_error_fraction"] =
-      mass_ok && mass_truth && *mass_truth > 0.0 ? Num(e->mass() / *mass_truth - 1.0) : json(nullptr);
+  j["mass_error_fraction"] = mass_ok && mass_truth && *mass_truth > 0.0
+                                 ? Num(e->mass() / *mass_truth - 1.0)
+                                 : json(nullptr);
   const bool com_ok = valid && e->com_observable();
   j["com"] = {{"estimate", com_ok ? Arr(e->com().data(), 3) : Null3()},
               {"truth", com_truth ? Arr3(*com_truth) : Null3()}};
   j["com_horizontal_error_m"] =
-      com_ok && com_truth ? Num(std::hypot(e->com()[0] - com_truth->x(), e->com()[1] - com_truth->y()))
-                          : json(nullptr);
+      com_ok && com_truth
+          ? Num(std::hypot(e->com()[0] - com_truth->x(), e->com()[1] - com_truth->y()))
+          : json(nullptr);
   auto offset = [&](const char* name, const pivot::estimator::GraspOffset* o,
                     const std::optional<Eigen::Vector3d>& truth) {
     const bool ok = valid && o->observable();
     j[name] = {{"estimate", ok ? Arr(o->position().data(), 3) : Null3()},
                {"truth", truth ? Arr3(*truth) : Null3()}};
+    const Eigen::Vector3d estimate(ok ? o->position()[0] : 0.0, ok ? o->position()[1] : 0.0,
+                                   ok ? o->position()[2] : 0.0);
     j[std::string(name) + "_error_m"] =
-        ok && truth ? Num((Eigen::Vector3d(o->position()[0], o->position()[1], o->position()[2]) - *truth).norm())
-                    : json(nullptr);
+        ok && truth ? Num((estimate - *truth).norm()) : json(nullptr);
   };
   offset("grasp_offset_right", e ? &e->grasp_right() : nullptr, grasp_truth_r);
   offset("grasp_offset_left", e ? &e->grasp_left() : nullptr, grasp_truth_l);
@@ -984,15 +988,20 @@ std::string SummaryReport(const nlohmann::json& s) {
         return v.is_number() ? Fmt(json(v.get<double>() * 1e3), 1) + " mm" : std::string("-");
       };
       const json& m = At(e, {"mass_error_fraction"});
-      o << label << " (t " << Fmt(At(e, {"t_s"}), 2) << " s): mass " << Fmt(At(e, {"mass", "estimate"}), 3)
-        << " kg (" << (m.is_number() ? (m.get<double>() >= 0.0 ? "+" : "") + Fmt(json(m.get<double>() * 100.0), 2) + " %"
-                        : std::string("-"))
+      std::string percent = "-";
+      if (m.is_number()) {
+        percent = (m.get<double>() >= 0.0 ? "+" : "") + Fmt(json(m.get<double>() * 100.0), 2) + " %";
+      }
+      o << label << " (t " << Fmt(At(e, {"t_s"}), 2) << " s): mass "
+        << Fmt(At(e, {"mass", "estimate"}), 3) << " kg (" << percent
         << "), CoM horizontal " << mm("com_horizontal_error_m") << ", grasps right "
         << mm("grasp_offset_right_error_m") << " left " << mm("grasp_offset_left_error_m")
         << ", residual " << Fmt(At(e, {"residual_rms_sigma"}), 2) << " sigma\n";
     };
     const json& first = At(s, {"estimator", "after_first_cycle"});
-    if (At(first, {"available"}) == true) line("  estimator            after the first cycle", first);
+    if (At(first, {"available"}) == true) {
+      line("  estimator            after the first cycle", first);
+    }
     line("  estimator            last estimate", At(s, {"estimator"}));
   }
   o << "  control              final phase " << Fmt(At(s, {"control", "final_phase"}))

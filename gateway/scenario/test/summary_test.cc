@@ -187,8 +187,9 @@ TEST_F(SummaryTest, EstimatorAgainstTruth) {
   // The error figures of the estimator's bounds, and the fit.
   EXPECT_NEAR(e["mass_error_fraction"].get<double>(), 0.1 / 3.0, 1e-12);
   EXPECT_NEAR(e["com_horizontal_error_m"].get<double>(), std::hypot(0.001, 0.002), 1e-12);
-  const Eigen::Vector3d right_error =
-      Eigen::Vector3d(0.011, -0.001, 0.029) - Eigen::Vector3d(fx_->offset_r[0], fx_->offset_r[1], fx_->offset_r[2]);
+  const Eigen::Vector3d right_error = Eigen::Vector3d(0.011, -0.001, 0.029) -
+                                      Eigen::Vector3d(fx_->offset_r[0], fx_->offset_r[1],
+                                                      fx_->offset_r[2]);
   EXPECT_NEAR(e["grasp_offset_right_error_m"].get<double>(), right_error.norm(), 1e-12);
   EXPECT_TRUE(e["grasp_offset_left_error_m"].is_null());  // no number for an unobservable one
   EXPECT_DOUBLE_EQ(e["residual_rms_sigma"].get<double>(), 1.0);

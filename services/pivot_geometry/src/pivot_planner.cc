@@ -255,7 +255,8 @@ std::vector<PivotStep> EmitItems(const BoxGeometry& box, const P2& s0,
     const double beta = betas[i];
     const bool far = v == Vertex::kFarRight || v == Vertex::kFarLeft;
     const Eigen::Vector3d axis = PaperInclineAxis(v);
-    const double alpha = LiftingSign(box, v, axis) * (far ? o.far_incline_angle_rad : o.incline_angle_rad);
+    const double alpha =
+        LiftingSign(box, v, axis) * (far ? o.far_incline_angle_rad : o.incline_angle_rad);
     steps.push_back(PivotStep::Incline(v, axis, alpha, o.incline_duration_s));
     steps.push_back(PivotStep::Rotate(v, beta, RotateDuration(beta, o)));
     steps.push_back(PivotStep::Incline(v, axis, -alpha, o.incline_duration_s));

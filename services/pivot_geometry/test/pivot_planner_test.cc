@@ -85,8 +85,8 @@ void CheckPlan(const BoxGeometry& box, const Plan& plan, const PlannerOptions& o
     EXPECT_EQ(segs[i + 2].step.type, StepType::kIncline);
     EXPECT_EQ(segs[i + 1].step.vertex, v);
     EXPECT_EQ(segs[i + 2].step.vertex, v);
-    EXPECT_NEAR(std::abs(segs[i].step.angle_rad), far ? o.far_incline_angle_rad : o.incline_angle_rad,
-                1e-12);
+    const double alpha = far ? o.far_incline_angle_rad : o.incline_angle_rad;
+    EXPECT_NEAR(std::abs(segs[i].step.angle_rad), alpha, 1e-12);
     EXPECT_LE(std::abs(segs[i + 1].step.angle_rad), o.max_rotate_rad + 1e-12);
     EXPECT_GE(std::abs(segs[i + 1].step.angle_rad), o.min_rotate_rad * 0.999);
     ++primitives;

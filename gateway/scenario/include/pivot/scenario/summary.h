@@ -80,9 +80,10 @@
 //                                     that estimate (null where it gives no number)
 //   estimator.{t_s, residual_rms_sigma, message}   its stamp, whitened residual RMS (a model that
 //                                     fits its data gives ~1) and the estimator's message
-//   estimator.after_first_cycle       the same fields (and `available`) for the first estimate whose
-//                                     newest sample is at or after the first PHASE_STEP status: the
-//                                     estimate "after the first full pivot cycle", before the step
+//   estimator.after_first_cycle       the same fields (and `available`) for the first estimate
+//                                     whose newest sample is at or after the first PHASE_STEP
+//                                     status: the estimate "after the first full pivot cycle",
+//                                     before the step
 //   timing.control_step_p99_us, timing.loop_period_p99_us   nearest-rank p99 of the status values > 0
 //   timing.rtf                        sim_time_s / wall_time_s
 //   plan.{received, accepted, reason, plan_id}   the last PlanResult (received = count)
