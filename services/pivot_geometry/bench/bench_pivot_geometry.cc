@@ -1,6 +1,6 @@
 // Benchmarks of the pivot geometry: planning a 1 m goal (forward, and forward with a turn and
-// offset), predicting the Table 2 sequence, and sampling the trajectory (the controller's
-// per-cycle call). Run: build/bin/bench_pivot_geometry
+// offset) and a 30 deg turn in place, predicting the Table 2 sequence, and sampling the
+// trajectory (the controller's per-cycle call). Run: build/bin/bench_pivot_geometry
 #include <benchmark/benchmark.h>
 
 #include "pivot/pivot_geometry/pivot_motion.h"
@@ -12,8 +12,8 @@ namespace {
 
 const pg::BoxGeometry kBox(0.2, 0.35, 1.2);
 
-void BM_Plan1mForward(benchmark::State& state) {
-  const pg::FloorPose start{0.4, 0.0, 0.0}, target{1.4, 0.0, 0.0};
+// Plans start -> target with the default options once per iteration.
+void BM_Plan(benchmark::State& state, pg::FloorPose start, pg::FloorPose target) {
   int primitives = 0;
   for (auto _ : state) {
     pg::Plan plan = pg::PlanPivotSequence(kBox, start, target);
@@ -23,20 +23,14 @@ void BM_Plan1mForward(benchmark::State& state) {
   }
   state.counters["primitives"] = primitives;
 }
-BENCHMARK(BM_Plan1mForward)->Unit(benchmark::kMillisecond);
-
-void BM_Plan1mWithTurn(benchmark::State& state) {
-  const pg::FloorPose start{0.4, 0.0, 0.0}, target{1.3, 0.4, 0.5};
-  int primitives = 0;
-  for (auto _ : state) {
-    pg::Plan plan = pg::PlanPivotSequence(kBox, start, target);
-    if (!plan.ok) state.SkipWithError(plan.reason.c_str());
-    primitives = plan.summary.primitives;
-    benchmark::DoNotOptimize(plan);
-  }
-  state.counters["primitives"] = primitives;
-}
-BENCHMARK(BM_Plan1mWithTurn)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Plan, 1m_forward, pg::FloorPose{0.4, 0.0, 0.0}, pg::FloorPose{1.4, 0.0, 0.0})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Plan, 1m_with_turn, pg::FloorPose{0.4, 0.0, 0.0}, pg::FloorPose{1.3, 0.4, 0.5})
+    ->Unit(benchmark::kMillisecond);
+// +30 deg in place: near - far - near (PlannerOptions::far_vertex_turns).
+BENCHMARK_CAPTURE(BM_Plan, 30deg_in_place, pg::FloorPose{0.38, 0.0, 0.0},
+                  pg::FloorPose{0.38, 0.0, 0.5236})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_PredictTable2(benchmark::State& state) {
   const auto seq = pg::PaperTable2Sequence();
