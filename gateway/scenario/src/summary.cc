@@ -143,10 +143,9 @@ json EstimateJson(const pivot::estimator::ObjectEstimate* e,
     const bool ok = valid && o->observable();
     j[name] = {{"estimate", ok ? Arr(o->position().data(), 3) : Null3()},
                {"truth", truth ? Arr3(*truth) : Null3()}};
-    const Eigen::Vector3d estimate(ok ? o->position()[0] : 0.0, ok ? o->position()[1] : 0.0,
-                                   ok ? o->position()[2] : 0.0);
     j[std::string(name) + "_error_m"] =
-        ok && truth ? Num((estimate - *truth).norm()) : json(nullptr);
+        ok && truth ? Num((Eigen::Map<const Eigen::Vector3d>(o->position().data()) - *truth).norm())
+                    : json(nullptr);
   };
   offset("grasp_offset_right", e ? &e->grasp_right() : nullptr, grasp_truth_r);
   offset("grasp_offset_left", e ? &e->grasp_left() : nullptr, grasp_truth_l);
