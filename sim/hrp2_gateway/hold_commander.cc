@@ -62,7 +62,13 @@ class HoldCommander : public Service {
  private:
   void OnState(const msg::RobotState& s) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (s.step() < next_step_) return;  // a re-sent state already answered
+    if (s.step() < next_step_) {
+      // The lockstep gateway re-sends state k while it waits for command k. If that state is the
+      // last one answered, the answer was lost (written before the command writer had matched
+      // the gateway's reader, at start-up): write it again, or both sides wait forever.
+      if (answered_ && s.step() == command_.step() && !done_) writer_->Write(command_);
+      return;
+    }
     if (steps_ == 0) first_wait_ = std::chrono::steady_clock::now() - created_;
     next_step_ = s.step() + 1;
     ++steps_;
@@ -94,6 +100,7 @@ class HoldCommander : public Service {
     command_.step(s.step());
     command_.stamp(s.stamp());
     writer_->Write(command_);
+    answered_ = true;
   }
 
   Options o_;
@@ -103,6 +110,7 @@ class HoldCommander : public Service {
   std::mutex mutex_;
   std::condition_variable cv_;
   bool done_ = false;
+  bool answered_ = false;  // command_ holds the answer to state command_.step()
   uint64_t next_step_ = 0, steps_ = 0, rejects_ = 0, hash_ = 1469598103934665603ULL;
   double last_stamp_ = 0;
   bool holding_ = false;

@@ -88,21 +88,26 @@ TEST_F(SecureMesh, AuthenticatedOperatorGoalSucceedsAndItsCancelIsObeyed) {
   // (a clean-clone CI run: the gateway and the controller never matched within 30 s while the
   // estimator matched both), and once that pair never authenticated in 180 s (the gateway's log
   // had only its start line). That is discovery, not the goal under test: a gateway that has
-  // not heard the controller in 60 s is restarted (a new participant, new handshakes; no goal
-  // has been sent yet), up to twice.
+  // not heard the controller and the robot in 60 s is restarted (a new participant, new
+  // handshakes; no goal has been sent yet), up to twice.
+  // The robot gateway is a participant of its own: once the gateway heard the controller but
+  // in 10 s not hrp2_gateway (a clean-clone CI run), and the goal was ABORTED "no robot".
   const auto heard = [] {
-    return procs_->Log("operator_gateway").find("controller heard") != std::string::npos;
+    const std::string log = procs_->Log("operator_gateway");
+    return log.find("controller heard") != std::string::npos && log.find("robot heard") != std::string::npos;
   };
   std::string unheard;
   bool gateway_heard = WaitUntil(heard, 60s);
   for (int restart = 1; restart <= 2 && !gateway_heard; ++restart) {
-    unheard += "---- operator_gateway, not heard the controller in 60 s:\n" + procs_->Log("operator_gateway");
+    unheard += "---- operator_gateway, not heard the controller and the robot in 60 s:\n" +
+               procs_->Log("operator_gateway");
     procs_->Restart("operator_gateway");
     gateway_heard = WaitUntil(heard, 60s);
   }
   if (!unheard.empty()) std::printf("operator_gateway needed a restart:\n%s\n", unheard.c_str());
-  ASSERT_TRUE(gateway_heard) << "operator_gateway never heard pivot_control on the secure mesh\n"
-                             << unheard << procs_->Logs();
+  ASSERT_TRUE(gateway_heard)
+      << "operator_gateway never heard pivot_control and hrp2_gateway on the secure mesh\n" << unheard
+      << procs_->Logs();
   // Not one of procs_ (the mesh's services, which must keep running): it is meant to end.
   // --wait: the PKI-DH handshakes of four secure participants can take longer than the
   // default 10 s of discovery on a loaded machine.

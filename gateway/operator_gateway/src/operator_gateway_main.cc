@@ -207,7 +207,13 @@ class OperatorGateway : public Service {
           have_stamp = true;
         }
       }
-      if (have_stamp) executive_.OnRobotStamp(stamp, arrival, &actions);
+      if (have_stamp) {
+        // Said once, like the controller: the robot gateway is another participant with its own
+        // handshake, and the controller being heard says nothing about it.
+        if (!robot_heard_) spdlog::info("pivot/robot/state: robot heard (t {:.3f})", stamp);
+        robot_heard_ = true;
+        executive_.OnRobotStamp(stamp, arrival, &actions);
+      }
       executive_.OnWallTick(Wall(), &actions);
       Publish(context, &actions);
       PublishBelief(false);
@@ -341,6 +347,7 @@ class OperatorGateway : public Service {
   bool grid_fresh_ = false;
   double last_stamp_ = -1.0;
   bool controller_heard_ = false;  // Run's thread only
+  bool robot_heard_ = false;       // Run's thread only
   double robot_stamp_ = 0.0;
   double robot_arrival_ = 0.0;  // Wall() when robot_stamp_ arrived
   bool robot_fresh_ = false;
