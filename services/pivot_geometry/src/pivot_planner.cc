@@ -491,9 +491,12 @@ Plan PlanPivotSequence(const BoxGeometry& box, const FloorPose& initial, const F
   // tilts the box away from the robot, which takes the grasp points out of the arms' reach at
   // 5 deg). No step items either: the controller's follow step turns the robot after it.
   // Only for goals in place (the box centre within the tolerance of where it is): the closed
-  // loop's replans of a walk keep to the near-vertex gait.
+  // loop's replans of a walk keep to the near-vertex gait until the box is there. Any turn beyond
+  // the yaw tolerance, not only from 10 deg as the two-primitive turn above: goal-lateral on noise
+  // seed 3 ended a walk 1.6 cm from the target and 8 deg off its yaw, the near vertices walked it
+  // 3.4 cm on past the target, and the next replan was refused as behind the box (ABORTED).
   if (o.far_vertex_turns && (st.c - s0.c).norm() <= o.position_tolerance_m &&
-      std::abs(yaw_change) >= 10.0 * kDeg &&
+      std::abs(yaw_change) > o.yaw_tolerance_rad &&
       std::abs(yaw_change) <= 2.0 * o.max_rotate_rad + o.yaw_tolerance_rad) {
     const bool ccw = yaw_change > 0.0;
     const Vertex near = ccw ? Vertex::kNearLeft : Vertex::kNearRight;

@@ -216,7 +216,7 @@ TEST(PivotGeometryPlanner, TurnInPlaceWithAWideToleranceIsTwoPrimitivesAwayFromT
 TEST(PivotGeometryPlanner, TurnInPlaceWithTheDefaultToleranceIsNearFarNear) {
   const BoxGeometry box = PaperBox();
   const FloorPose start{0.38, 0.0, 0.0};
-  for (const double turn : {30.0 * kDeg, -30.0 * kDeg, 20.0 * kDeg, -12.0 * kDeg}) {
+  for (const double turn : {30.0 * kDeg, -30.0 * kDeg, 20.0 * kDeg, -12.0 * kDeg, 6.0 * kDeg, -4.0 * kDeg}) {
     SCOPED_TRACE(::testing::Message() << "turn " << turn / kDeg << " deg");
     const PlannerOptions o;
     const FloorPose target = Compose(start, 0.0, 0.0, turn);
@@ -246,6 +246,26 @@ TEST(PivotGeometryPlanner, TurnInPlaceWithTheDefaultToleranceIsNearFarNear) {
     }
     EXPECT_GT(fallback.summary.duration_s, plan.summary.duration_s);
   }
+}
+
+// The closed loop's last replan of a walk: the box already within the position tolerance of
+// the target but 8 deg off its yaw (goal-lateral, noise seed 3). Near vertices alone would walk
+// it forward past the target (that run's next replan was then refused as behind the box); near
+// - far - near turns it where it stands.
+TEST(PivotGeometryPlanner, SmallTurnLeftAtTheEndOfAWalkIsNearFarNear) {
+  const BoxGeometry box = PaperBox();
+  const FloorPose start{0.695, 0.144, 0.139};
+  const FloorPose target{0.68, 0.15, 0.0};
+  const PlannerOptions o;
+  const Plan plan = PlanPivotSequence(box, start, target, o);
+  CheckPlan(box, plan, o);
+  bool far = false;
+  for (const PivotStep& st : plan.steps) {
+    far = far || st.vertex == Vertex::kFarLeft || st.vertex == Vertex::kFarRight;
+  }
+  EXPECT_TRUE(far);
+  EXPECT_LE(plan.summary.position_error_m, 0.1 * o.position_tolerance_m);
+  EXPECT_LE(plan.summary.yaw_error_rad, 0.1 * o.yaw_tolerance_rad);
 }
 
 TEST(PivotGeometryPlanner, TrivialGoalNeedsNoSteps) {

@@ -22,8 +22,9 @@
 //      the box yaw only when they differ by more than half the yaw trigger (so the sway of a
 //      straight waddle gives straight steps).
 // Targets behind the near face are refused (the near-vertex gait only walks forward). A goal in
-// place with a turn of 10 deg or more is also tried as near - far - near (far_vertex_turns): the
-// far vertex diagonal to a near one drifts the box the other way, so the box turns on the spot.
+// place with a turn beyond the yaw tolerance is also tried as near - far - near
+// (far_vertex_turns): the far vertex diagonal to a near one drifts the box the other way, so the
+// box turns on the spot.
 //
 // Plain C++ and Eigen: no DDS, no allocation contracts (planning is not on the control loop).
 
@@ -43,9 +44,11 @@ struct PlannerOptions {
   // away from the robot, the grasp points 0.62 sin(alpha) further out: at 5 deg the arms ran
   // out of reach in Bullet. Default 3 deg. Valid (0, 15 deg].
   double far_incline_angle_rad = 3.0 * M_PI / 180.0;
-  // Turns of 10 deg .. 2 max_rotate_rad also try near - far - near primitives (a quarter, a half
-  // and a quarter of the turn about a near vertex and the far vertex diagonal to it), which turn
-  // the box in place; near vertices alone drift it sideways by dx/2 times the turn. Default on.
+  // Turns in place (the target centre within position_tolerance_m of the box's) of more than
+  // yaw_tolerance_rad up to 2 max_rotate_rad also try near - far - near primitives (a quarter, a
+  // half and a quarter of the turn about a near vertex and the far vertex diagonal to it), which
+  // turn the box in place; near vertices alone drift it sideways by dx/2 times the turn. Default
+  // on.
   bool far_vertex_turns = true;
   // Largest |beta| of one primitive (Table 2: 15 deg). Valid (0, 30 deg].
   double max_rotate_rad = 15.0 * M_PI / 180.0;
