@@ -177,6 +177,14 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>2000</depth></historyQos>
+        <!-- Keyed topics (plans, goal states, heartbeats): without these limits Fast DDS's
+             default of 10 instances silently dropped every plan after the 10th from a
+             recording. The history is dynamic, so the product below is a bound, not memory. -->
+        <resourceLimitsQos>
+          <max_samples>8192000</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>2000</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>

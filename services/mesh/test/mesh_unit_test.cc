@@ -12,6 +12,8 @@
 
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
+#include <pivot_idl/safety.h>
+#include <pivot_idl/safetyPubSubTypes.h>
 
 #include "pivot/mesh/domain.h"
 #include "pivot/mesh/errors.h"
@@ -255,6 +257,44 @@ TEST(Node, TypedAndRawReadersSeeTheSameSamples) {
     std::memcpy(&step, raw[k].bytes.data() + 4, 8);
     EXPECT_EQ(step, k);
   }
+}
+
+// The recorder's profile takes every instance of a keyed topic: with Fast DDS's default
+// resource limits (10 instances) a recording of goal-lateral kept only the first 10 of its 16
+// plans and plan results, silently.
+TEST(Node, RecordReaderKeepsEveryInstanceOfAKeyedTopic) {
+  Node a(TestNodeOptions("writer"));
+  Node raw_node(TestNodeOptions("raw_reader"));
+  std::mutex mutex;
+  std::vector<RawSample> raw;
+  RawTypeInfo info;
+  info.type_name = "pivot::safety::EStop";
+  info.keyed = true;
+  raw_node.CreateRawReader("pivot/test/keyed", info, profile::kRecord,
+                           [&](const RawSample& s, const SampleMeta&) {
+                             std::lock_guard<std::mutex> lock(mutex);
+                             raw.push_back(s);
+                           });
+  auto& writer = a.CreateWriter<pivot::safety::EStopPubSubType>("pivot/test/keyed", profile::kEvent);
+  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
+  constexpr size_t kInstances = 40;
+  for (size_t k = 0; k < kInstances; ++k) {
+    pivot::safety::EStop e;
+    e.source("source-" + std::to_string(k));
+    e.engaged(k % 2 == 0);
+    ASSERT_TRUE(writer.Write(e));
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (raw.size() >= kInstances) break;
+    }
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(raw.size(), kInstances) << "the record reader lost instances of a keyed topic";
 }
 
 // Several robots on one domain (DESIGN §9): a named robot's topics live in its own partition,
