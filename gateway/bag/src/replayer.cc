@@ -286,7 +286,9 @@ std::string WriterProfileForTopic(const std::string& topic) {
   namespace profile = pivot::mesh::profile;
   if (topic == "pivot/mesh/heartbeat") return profile::kHeartbeat;
   if (pivot::mesh::IsLatchedTopic(topic)) return profile::kLatched;
-  if (topic == "pivot/api/goal" || topic == "pivot/api/cancel") return profile::kEvent;
+  // Keyed event topics: pivot.event has room for their instances (pivot.stream the default 10).
+  if (topic == "pivot/api/goal" || topic == "pivot/api/cancel" || topic == "pivot/control/plan_result")
+    return profile::kEvent;
   return profile::kStream;
 }
 

@@ -640,7 +640,9 @@ void ConsoleServer::Impl::Poll() {
             }
           };
       const auto raw_type = pivot::bag::RawTypeFor(*type);
-      subscribe_node.CreateRawReader(t.name, raw_type, pivot::mesh::profile::kStream, on_sample);
+      // The record profile: every instance of a keyed topic (goals, plans), not the 10 of
+      // Fast DDS's default limits that pivot.stream has.
+      subscribe_node.CreateRawReader(t.name, raw_type, pivot::mesh::profile::kRecord, on_sample);
       if (latched) subscribe_node.CreateRawReader(t.name, raw_type, pivot::mesh::profile::kLatched, on_sample);
     } catch (const std::exception& e) {
       spdlog::warn("console: cannot subscribe to '{}': {}", t.name, e.what());
