@@ -65,6 +65,11 @@ bool ControllerOptions::IsValid(std::string* why) const {
   pos(step_trigger_distance, "step_trigger_distance");
   if (!(follow_distance > 0.0 && follow_distance <= 1.0))
     err << "ControllerOptions.follow_distance must be in (0, 1] m (is " << follow_distance << "); ";
+  if (!(std::isfinite(step_pair_pause) && step_pair_pause >= 0.0))
+    err << "ControllerOptions.step_pair_pause must be >= 0 s (is " << step_pair_pause << "); ";
+  if (!(max_plan_step_lateral > 0.0 && max_plan_step_lateral <= stepper.max_step_length))
+    err << "ControllerOptions.max_plan_step_lateral must be in (0, stepper.max_step_length] m (is "
+        << max_plan_step_lateral << "); ";
   if (!(std::isfinite(min_box_clearance) && min_box_clearance >= 0.0 &&
         min_box_clearance < follow_distance))
     err << "ControllerOptions.min_box_clearance must be in [0, follow_distance) m (is "
@@ -294,6 +299,7 @@ void PivotController::Reset() {
   message_ = "";
   t_phase_ = seq_t_ = 0.0;
   step_segment_ = auto_step_after_ = -1;
+  step_rest_pending_ = false;
   steps_done_ = 0;
   settled_ = force_low_ = balance_bad_ = load_bad_ = 0.0;
   rest_time_ = rest_wait_ = rest_load_ = 0.0;
@@ -323,6 +329,9 @@ bool PivotController::LandsToRest(int i) const {
 namespace {
 // Where a landing's hold sits: just before its end, so the clock stays in the landing segment.
 constexpr double kLoadHoldLead = 1e-6;  // [s]
+// What is left of a plan step's sideways part after a pair is walked as another pair only above
+// this [m]: less is within what the follow rule tolerates.
+constexpr double kStepRestLateral = 0.01;
 }  // namespace
 
 double PivotController::DesiredVerticalLoad(double t) const {
@@ -486,7 +495,11 @@ Eigen::Vector3d PivotController::PlanStepTo(const Eigen::Vector3d& goal,
                                             const Eigen::Vector2d& mid, double heading) const {
   const Eigen::Vector2d d = Eigen::Rotation2Dd(-heading) * (goal.head<2>() - mid);
   const double l = options_.stepper.max_step_length, t = options_.stepper.max_turn;
-  Eigen::Vector3d step(std::clamp(d.x(), -l, l), std::clamp(d.y(), -l, l),
+  // Only towards the side of the foot that swings first does the first swing widen the stance.
+  const bool left_first = options_.stepper.left_foot_first;
+  const double w_left = left_first ? options_.max_plan_step_lateral : l;
+  const double w_right = left_first ? l : options_.max_plan_step_lateral;
+  Eigen::Vector3d step(std::clamp(d.x(), -l, l), std::clamp(d.y(), -w_right, w_left),
                        std::clamp(std::remainder(goal.z() - heading, 2.0 * M_PI), -t, t));
   KeepBoxClearance(geometry, box, mid, heading, &step);
   return step;
@@ -664,8 +677,18 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         }
         const int idx = trajectory_.SegmentIndexAt(t_next);
         bool stepping = false;
-        if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_segment_ != idx) {
+        const bool step_rest_due = step_rest_pending_ && step_segment_ == idx;
+        if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_rest_due &&
+            t_phase_ < o.step_pair_pause) {
+          // Between the pairs of a wide plan step: stand until the sideways sway of the last
+          // pair's final CoM shift has settled (started at once, the next pair's first shift
+          // added to it and the robot fell off its support foot: goal-lateral, seed 4).
+          t_next = segs[idx].t_start;
+        } else if (idx >= 0 && segs[idx].step.type == StepType::kStep &&
+                   (step_segment_ != idx || step_rest_due)) {
+          if (step_segment_ != idx) step_pairs_ = 0;
           step_segment_ = idx;
+          step_rest_pending_ = false;
           t_next = segs[idx].t_start;
           // The plan's step goal, less what follow steps already walked; kept off the box as
           // the hands measure it (or as planned before they do).
@@ -760,11 +783,29 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           break;
         }
         if (st.phase == StepPhase::kDone) {
-          ++steps_done_;
           const auto& segs = trajectory_.segments();
+          ++step_pairs_;
+          // A plan step wider than max_plan_step_lateral: another pair walks what is left of
+          // its sideways part (a few pairs at most: the stepper bounds what each one walks).
+          step_rest_pending_ = false;
           if (step_segment_ >= 0 && segs[step_segment_].step.type == StepType::kStep &&
-              seq_t_ <= segs[step_segment_].t_start + 1e-9) {
-            seq_t_ = segs[step_segment_].t_end;
+              seq_t_ <= segs[step_segment_].t_start + 1e-9 && step_pairs_ < 4) {
+            const Eigen::Vector2d mid =
+                0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
+            const pivot_geometry::FloorPose at = box_measured_valid_
+                                                     ? box_measured_.Floor()
+                                                     : segs[step_segment_].start_pose.Floor();
+            const Eigen::Vector3d rest = PlanStepTo(
+                step_goal_[static_cast<std::size_t>(step_segment_)], box_, at, mid, targets_.heading);
+            // The next pair starts from a standing robot (see the step segment's start).
+            step_rest_pending_ = std::abs(rest.y()) > kStepRestLateral;
+          }
+          if (!step_rest_pending_) {
+            ++steps_done_;  // per step item (or follow step), not per pair
+            if (step_segment_ >= 0 && segs[step_segment_].step.type == StepType::kStep &&
+                seq_t_ <= segs[step_segment_].t_start + 1e-9) {
+              seq_t_ = segs[step_segment_].t_end;
+            }
           }
           phase_ = Phase::kManipulate;
           t_phase_ = 0.0;

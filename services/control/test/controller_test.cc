@@ -1,10 +1,11 @@
 // PivotController closed loop on a kinematic plant: perfect position servos, spring pads on a box
 // that follows the plan (paper Table 2 + one 50 mm step pair).
-#include <string>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -422,6 +423,28 @@ TEST(PivotController, PlanStepsLeadWhereThePlanSaysEvenAfterAFollowStep) {
   EXPECT_EQ(r.steps_done, 2);
   EXPECT_NEAR(r.rf1.x() - r.rf0.x(), 0.12, 1e-3);
   EXPECT_NEAR(r.lf1.x() - r.lf0.x(), 0.12, 1e-3);
+}
+
+// A plan step wider than max_plan_step_lateral towards the side of the foot that swings first
+// (the left) is walked as two pairs with a pause between them, one item in steps_done; the same
+// step to the right (the first swing narrows the stance) is one pair.
+TEST(PivotController, WideLeftPlanStepIsWalkedAsTwoPairs) {
+  for (const double lateral : {0.10, -0.10}) {
+    SCOPED_TRACE(::testing::Message() << "lateral " << lateral);
+    Scene scene;
+    scene.steps_after = {PivotStep::RobotStep(0.05, 2.0, lateral)};
+    const RunStats r = RunPaperScene(0.38, 10.0, true, 9000, scene);
+    ASSERT_EQ(r.final_phase, Phase::kDone) << r.final_message;
+    EXPECT_EQ(r.steps_done, 1);
+    const auto pairs = std::count(r.phases.begin(), r.phases.end(), Phase::kStep);
+    EXPECT_EQ(pairs, lateral > 0.0 ? 2 : 1);
+    EXPECT_NEAR(r.rf1.y() - r.rf0.y(), lateral, 2e-3);
+    EXPECT_NEAR(r.lf1.y() - r.lf0.y(), lateral, 2e-3);
+    // Sideways steps this wide load the arms more than the paper's 50 mm forward one (5 mm).
+    EXPECT_LT(r.max_hand_error_step, 0.008);
+    std::printf("lateral %+.2f m: %ld pair(s), hand error while stepping %.2f mm\n", lateral,
+                static_cast<long>(pairs), 1e3 * r.max_hand_error_step);
+  }
 }
 
 TEST(PivotController, NoStepGoesNearerTheBoxThanTheClearance) {

@@ -177,6 +177,19 @@ struct ControllerOptions {
   // grasp about the pad axis (a 0.5 m goal run kicked the box bottom 6 cm forward). Default
   // 0.22 m, [0, follow_distance); 0 disables. The paper's case keeps 0.28 m.
   double min_box_clearance = 0.22;
+  // A plan step item more than this sideways towards the side of the foot that swings first
+  // (StepperOptions::left_foot_first) is walked as several step pairs, each at most this wide
+  // (the item's forward and turn go with the first), with step_pair_pause between them. Why: in
+  // a left step of 8-10 cm with a clockwise turn, left foot first, the first swing widens the
+  // stance beyond its nominal width and the swinging ankle's roll reached its -20 deg limit; the
+  // IK's re-solve around it drove the stance knee at its velocity bound, the robot hopped (both
+  // feet off the floor 40-60 ms) and its stance foot landed 1.3 cm off the foothold the leg
+  // odometry keeps, which left the measured box pose that far off (goal-lateral, noise seeds
+  // 3-5). The other way the first swing narrows the stance and the second only restores it.
+  // Follow steps (auto_step) keep the stepper's bound. Default 0.07 m, (0, 0.12].
+  double max_plan_step_lateral = 0.07;
+  // Standing time between two pairs of such a step [s], >= 0.
+  double step_pair_pause = 1.0;
   double step_trigger_yaw = 20.0 * M_PI / 180.0;   // [rad], (0, pi)
   // Deadman on the state stream: an input whose t does not advance, or advances by more than
   // this, faults (stale or lost robot state). Default 0.05 s (10 cycles). 0 disables.
@@ -358,8 +371,8 @@ class PivotController {
                   double heading, Eigen::Vector3d* step) const;
   // An explicit plan step: from mid-feet `mid` / `heading` to `goal` (x, y, heading: where the
   // plan's own steps lead, see step_goal_), so that follow steps taken since the plan began are
-  // not walked twice; clamped to the stepper's limits and by KeepBoxClearance. Returns
-  // (forward, lateral, turn) in the robot frame now.
+  // not walked twice; clamped to the stepper's limits, sideways to max_plan_step_lateral, and by
+  // KeepBoxClearance. Returns (forward, lateral, turn) in the robot frame now.
   Eigen::Vector3d PlanStepTo(const Eigen::Vector3d& goal, const pivot_geometry::BoxGeometry& geometry,
                              const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
                              double heading) const;
@@ -415,6 +428,8 @@ class PivotController {
   double last_t_ = 0.0;
   double seq_t_ = 0.0;
   int step_segment_ = -1;   // segment whose step is running / done
+  int step_pairs_ = 0;      // step pairs walked for step_segment_ (max_plan_step_lateral)
+  bool step_rest_pending_ = false;  // step_segment_ has another pair to walk
   int auto_step_after_ = -1;  // segment after which an automatic step ran
   int steps_done_ = 0;
   double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0, load_bad_ = 0.0;
