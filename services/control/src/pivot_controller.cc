@@ -505,6 +505,17 @@ Eigen::Vector3d PivotController::PlanStepTo(const Eigen::Vector3d& goal,
   return step;
 }
 
+Eigen::Vector3d PivotController::PlanStepFromHere(int segment) const {
+  // The plan's step goal, less what follow steps (or earlier pairs) already walked; kept off the
+  // box as the hands measure it (or as planned before they do).
+  const pivot_geometry::Segment& seg = trajectory_.segments()[static_cast<std::size_t>(segment)];
+  const Eigen::Vector2d mid =
+      0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
+  const pivot_geometry::FloorPose at =
+      box_measured_valid_ ? box_measured_.Floor() : seg.start_pose.Floor();
+  return PlanStepTo(step_goal_[static_cast<std::size_t>(segment)], box_, at, mid, targets_.heading);
+}
+
 bool PivotController::StartStep(double forward, double lateral, double turn) {
   const char* why = "";
   if (!stepper_.Start(targets_.right_foot, targets_.left_foot, forward, lateral, turn, &why)) {
@@ -690,14 +701,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           step_segment_ = idx;
           step_rest_pending_ = false;
           t_next = segs[idx].t_start;
-          // The plan's step goal, less what follow steps already walked; kept off the box as
-          // the hands measure it (or as planned before they do).
-          const Eigen::Vector2d mid =
-              0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
-          const pivot_geometry::FloorPose at =
-              box_measured_valid_ ? box_measured_.Floor() : segs[idx].start_pose.Floor();
-          const Eigen::Vector3d st = PlanStepTo(step_goal_[static_cast<std::size_t>(idx)], box_,
-                                                at, mid, targets_.heading);
+          const Eigen::Vector3d st = PlanStepFromHere(idx);
           stepping = StartStep(st.x(), st.y(), st.z());
           if (!stepping) Fault(message_, out);
         } else if (o.auto_step && prev >= 0 && auto_step_after_ != prev &&
@@ -790,13 +794,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           step_rest_pending_ = false;
           if (step_segment_ >= 0 && segs[step_segment_].step.type == StepType::kStep &&
               seq_t_ <= segs[step_segment_].t_start + 1e-9 && step_pairs_ < 4) {
-            const Eigen::Vector2d mid =
-                0.5 * (targets_.right_foot.translation() + targets_.left_foot.translation()).head<2>();
-            const pivot_geometry::FloorPose at = box_measured_valid_
-                                                     ? box_measured_.Floor()
-                                                     : segs[step_segment_].start_pose.Floor();
-            const Eigen::Vector3d rest = PlanStepTo(
-                step_goal_[static_cast<std::size_t>(step_segment_)], box_, at, mid, targets_.heading);
+            const Eigen::Vector3d rest = PlanStepFromHere(step_segment_);
             // The next pair starts from a standing robot (see the step segment's start).
             step_rest_pending_ = std::abs(rest.y()) > kStepRestLateral;
           }

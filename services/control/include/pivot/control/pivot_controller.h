@@ -376,6 +376,8 @@ class PivotController {
   Eigen::Vector3d PlanStepTo(const Eigen::Vector3d& goal, const pivot_geometry::BoxGeometry& geometry,
                              const pivot_geometry::FloorPose& box, const Eigen::Vector2d& mid,
                              double heading) const;
+  // PlanStepTo for plan step segment `segment` from the feet and the box as they are now.
+  Eigen::Vector3d PlanStepFromHere(int segment) const;
   // Cuts the forward part of `step` so that mid-feet stays min_box_clearance behind the near
   // side of the box `geometry` at `box`.
   void KeepBoxClearance(const pivot_geometry::BoxGeometry& geometry,
