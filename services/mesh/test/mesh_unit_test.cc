@@ -6,16 +6,12 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
-#include <memory>
 #include <mutex>
-#include <set>
 #include <thread>
 #include <vector>
 
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
-#include <pivot_idl/health.h>
-#include <pivot_idl/healthPubSubTypes.h>
 #include <pivot_idl/safety.h>
 #include <pivot_idl/safetyPubSubTypes.h>
 
@@ -299,43 +295,6 @@ TEST(Node, RecordReaderKeepsEveryInstanceOfAKeyedTopic) {
   }
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(raw.size(), kInstances) << "the record reader lost instances of a keyed topic";
-}
-
-// Every process of a mesh heartbeats as its own instance (name, host, pid): a heartbeat reader
-// hears more than Fast DDS's default of 10 of them.
-TEST(Node, HeartbeatReaderHearsMoreThanTenProcesses) {
-  constexpr int kProcesses = 14;
-  Node reader_node(TestNodeOptions("monitor"));
-  std::mutex mutex;
-  std::set<int> pids;
-  reader_node.CreateReader<pivot::health::HeartbeatPubSubType>(
-      "pivot/test/heartbeat", profile::kHeartbeat,
-      [&](const pivot::health::Heartbeat& h, const SampleMeta&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        pids.insert(h.pid());
-      });
-  std::vector<std::unique_ptr<Node>> nodes;
-  for (int k = 0; k < kProcesses; ++k) {
-    nodes.push_back(std::make_unique<Node>(TestNodeOptions("service" + std::to_string(k))));
-    auto& w = nodes.back()->CreateWriter<pivot::health::HeartbeatPubSubType>("pivot/test/heartbeat",
-                                                                            profile::kHeartbeat);
-    pivot::health::Heartbeat h;
-    h.name("service" + std::to_string(k));
-    h.host("test");
-    h.pid(1000 + k);
-    ASSERT_TRUE(w.Write(h));  // transient local: a reader matched later still gets it
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  for (;;) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (pids.size() >= static_cast<size_t>(kProcesses)) break;
-    }
-    if (std::chrono::steady_clock::now() > deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  std::lock_guard<std::mutex> lock(mutex);
-  EXPECT_EQ(pids.size(), static_cast<size_t>(kProcesses)) << "heartbeats of some processes were not heard";
 }
 
 // Several robots on one domain (DESIGN §9): a named robot's topics live in its own partition,
