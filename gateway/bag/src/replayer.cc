@@ -282,14 +282,13 @@ bool ReplayOptions::IsValid(std::string* why) const {
   return true;
 }
 
-std::string WriterProfileForTopic(const std::string& topic) {
+std::string WriterProfileForTopic(const std::string& topic, bool keyed) {
   namespace profile = pivot::mesh::profile;
   if (topic == "pivot/mesh/heartbeat") return profile::kHeartbeat;
   if (pivot::mesh::IsLatchedTopic(topic)) return profile::kLatched;
-  // Keyed event topics: pivot.event has room for their instances (pivot.stream the default 10).
-  if (topic == "pivot/api/goal" || topic == "pivot/api/cancel" || topic == "pivot/control/plan_result")
-    return profile::kEvent;
-  return profile::kStream;
+  // A keyed type needs room for its instances: pivot.event has 1024, pivot.stream Fast DDS's
+  // default of 10, past which a writer silently replaces or refuses samples of new keys.
+  return keyed ? profile::kEvent : profile::kStream;
 }
 
 ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
@@ -320,7 +319,7 @@ ReplaySummary Replay(pivot::mesh::Node& node, const ReplayOptions& options,
       continue;
     }
     auto info = RawTypeFor(*type);
-    auto& writer = node.CreateRawWriter(channel.topic, info, WriterProfileForTopic(channel.topic));
+    auto& writer = node.CreateRawWriter(channel.topic, info, WriterProfileForTopic(channel.topic, info.keyed));
     writers.emplace(id, Output{&writer, std::move(info)});
     summary.topics.push_back(channel.topic);
   }

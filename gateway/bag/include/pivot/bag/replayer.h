@@ -62,8 +62,9 @@ struct ReplaySummary {
   std::vector<std::string> unmatched_topics;  ///< no reader matched before the start
 };
 
-/// The XML profile (profiles.h) the project uses for writers of `topic`.
-std::string WriterProfileForTopic(const std::string& topic);
+/// The XML profile (profiles.h) the project uses for writers of `topic`, whose type is keyed
+/// (has @key members) or not.
+std::string WriterProfileForTopic(const std::string& topic, bool keyed);
 
 /// Replays until the end (or until `stop` with loop). Throws pivot::mcap::Error for a bad
 /// file and MeshError for bad options or a recording without a single replayable topic.
