@@ -689,14 +689,13 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         const int idx = trajectory_.SegmentIndexAt(t_next);
         bool stepping = false;
         const bool step_rest_due = step_rest_pending_ && step_segment_ == idx;
-        if (idx >= 0 && segs[idx].step.type == StepType::kStep && step_rest_due &&
-            t_phase_ < o.step_pair_pause) {
+        const bool at_plan_step = idx >= 0 && segs[idx].step.type == StepType::kStep;
+        if (at_plan_step && step_rest_due && t_phase_ < o.step_pair_pause) {
           // Between the pairs of a wide plan step: stand until the sideways sway of the last
           // pair's final CoM shift has settled (started at once, the next pair's first shift
           // added to it and the robot fell off its support foot: goal-lateral, seed 4).
           t_next = segs[idx].t_start;
-        } else if (idx >= 0 && segs[idx].step.type == StepType::kStep &&
-                   (step_segment_ != idx || step_rest_due)) {
+        } else if (at_plan_step && (step_segment_ != idx || step_rest_due)) {
           if (step_segment_ != idx) step_pairs_ = 0;
           step_segment_ = idx;
           step_rest_pending_ = false;
