@@ -124,6 +124,7 @@ void AddStatusCommand(CLI::App& app, CliContext& context) {
         } else {
           PrintTable(processes);
         }
+        std::fflush(stdout);  // the answer is out before the Node's teardown, however long it takes
         return 0;
       }
       while (!context.stop().WaitFor(std::chrono::milliseconds(100))) {

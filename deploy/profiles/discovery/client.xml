@@ -57,6 +57,12 @@
     <data_writer profile_name="pivot.heartbeat">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- A replay writes every recorded process's heartbeat through one writer. -->
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -73,6 +79,13 @@
     <data_reader profile_name="pivot.heartbeat">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- One instance per process (name, host, pid): Fast DDS's default of 10 instances
+             left the 11th process of a mesh unheard. -->
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>

@@ -8,10 +8,10 @@ using Status = ProcessHealth::Status;
 using Kind = HealthEvent::Kind;
 
 HealthMonitor::HealthMonitor(Node& node, std::chrono::milliseconds silence_timeout)
-    : timeout_(silence_timeout) {
+    : state_(std::make_shared<State>(silence_timeout)) {
   node.CreateReader<pivot::health::HeartbeatPubSubType>(
       "pivot/mesh/heartbeat", profile::kHeartbeat,
-      [this](const pivot::health::Heartbeat& beat, const SampleMeta&) { OnHeartbeat(beat); });
+      [state = state_](const pivot::health::Heartbeat& beat, const SampleMeta&) { state->OnHeartbeat(beat); });
 }
 
 std::string HealthMonitor::KeyOf(const pivot::health::Heartbeat& beat) {
@@ -29,18 +29,18 @@ const char* HealthMonitor::StateName(pivot::health::LifecycleState state) {
   return "unknown";
 }
 
-void HealthMonitor::OnHeartbeat(const pivot::health::Heartbeat& beat) {
-  std::lock_guard<std::mutex> lock(mutex_);
+void HealthMonitor::State::OnHeartbeat(const pivot::health::Heartbeat& beat) {
+  std::lock_guard<std::mutex> lock(mutex);
   const auto now = std::chrono::steady_clock::now();
   const std::string key = KeyOf(beat);
-  auto it = processes_.find(key);
-  if (it == processes_.end()) {
+  auto it = processes.find(key);
+  if (it == processes.end()) {
     ProcessHealth p;
     p.last = beat;
     p.last_seen = now;
     p.status = beat.state() == pivot::health::STATE_FINALIZED ? Status::kExited : Status::kAlive;
-    processes_[key] = p;
-    pending_.push_back({Kind::kAppeared, p});
+    processes[key] = p;
+    pending.push_back({Kind::kAppeared, p});
     return;
   }
   ProcessHealth& p = it->second;
@@ -50,41 +50,41 @@ void HealthMonitor::OnHeartbeat(const pivot::health::Heartbeat& beat) {
   if (beat.state() == pivot::health::STATE_FINALIZED) {
     if (p.status != Status::kExited) {
       p.status = Status::kExited;
-      pending_.push_back({Kind::kExited, p});
+      pending.push_back({Kind::kExited, p});
     }
     return;
   }
   if (p.status != Status::kAlive) {
     p.status = Status::kAlive;
-    pending_.push_back({Kind::kAppeared, p});
+    pending.push_back({Kind::kAppeared, p});
   } else if (state_changed) {
-    pending_.push_back({Kind::kStateChanged, p});
+    pending.push_back({Kind::kStateChanged, p});
   }
 }
 
-void HealthMonitor::ApplyTimeoutsLocked() {
+void HealthMonitor::State::ApplyTimeoutsLocked() {
   const auto now = std::chrono::steady_clock::now();
-  for (auto& [key, p] : processes_) {
+  for (auto& [key, p] : processes) {
     p.silent_s = std::chrono::duration<double>(now - p.last_seen).count();
-    if (p.status == Status::kAlive && now - p.last_seen > timeout_) {
+    if (p.status == Status::kAlive && now - p.last_seen > timeout) {
       p.status = Status::kDead;
-      pending_.push_back({Kind::kDied, p});
+      pending.push_back({Kind::kDied, p});
     }
   }
 }
 
 std::vector<HealthEvent> HealthMonitor::Poll() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  ApplyTimeoutsLocked();
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->ApplyTimeoutsLocked();
   std::vector<HealthEvent> events;
-  events.swap(pending_);
+  events.swap(state_->pending);
   return events;
 }
 
 std::map<std::string, ProcessHealth> HealthMonitor::Processes() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  ApplyTimeoutsLocked();  // events stay queued for the caller of Poll()
-  return processes_;
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->ApplyTimeoutsLocked();  // events stay queued for the caller of Poll()
+  return state_->processes;
 }
 
 }  // namespace pivot::mesh

@@ -6,18 +6,23 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include <pivot_idl/robot.h>
 #include <pivot_idl/robotPubSubTypes.h>
+#include <pivot_idl/health.h>
+#include <pivot_idl/healthPubSubTypes.h>
 #include <pivot_idl/safety.h>
 #include <pivot_idl/safetyPubSubTypes.h>
 
 #include "pivot/mesh/domain.h"
 #include "pivot/mesh/errors.h"
 #include "pivot/mesh/loop_stats.h"
+#include "pivot/mesh/health_monitor.h"
 #include "pivot/mesh/node.h"
 #include "pivot/mesh/profiles.h"
 #include "pivot/mesh/thread_priority.h"
@@ -295,6 +300,82 @@ TEST(Node, RecordReaderKeepsEveryInstanceOfAKeyedTopic) {
   }
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(raw.size(), kInstances) << "the record reader lost instances of a keyed topic";
+}
+
+// Every process of a mesh heartbeats as its own instance (name, host, pid): a heartbeat reader
+// hears more than Fast DDS's default of 10 of them.
+TEST(Node, HeartbeatReaderHearsMoreThanTenProcesses) {
+  constexpr int kProcesses = 14;
+  Node reader_node(TestNodeOptions("monitor"));
+  std::mutex mutex;
+  std::set<int> pids;
+  reader_node.CreateReader<pivot::health::HeartbeatPubSubType>(
+      "pivot/test/heartbeat", profile::kHeartbeat,
+      [&](const pivot::health::Heartbeat& h, const SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        pids.insert(h.pid());
+      });
+  std::vector<std::unique_ptr<Node>> nodes;
+  for (int k = 0; k < kProcesses; ++k) {
+    nodes.push_back(std::make_unique<Node>(TestNodeOptions("service" + std::to_string(k))));
+    auto& w = nodes.back()->CreateWriter<pivot::health::HeartbeatPubSubType>("pivot/test/heartbeat",
+                                                                            profile::kHeartbeat);
+    pivot::health::Heartbeat h;
+    h.name("service" + std::to_string(k));
+    h.host("test");
+    h.pid(1000 + k);
+    ASSERT_TRUE(w.Write(h));  // transient local: a reader matched later still gets it
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (pids.size() >= static_cast<size_t>(kProcesses)) break;
+    }
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(pids.size(), static_cast<size_t>(kProcesses)) << "heartbeats of some processes were not heard";
+}
+
+// The heartbeat reader stays with its Node until the Node goes, so heartbeats still arrive after
+// a monitor declared after its Node (as in `pivot status`) is destroyed; they must not reach the
+// destroyed monitor (before, they wrote into its freed map).
+TEST(HealthMonitor, MayBeDestroyedBeforeItsNode) {
+  Node monitor_node(TestNodeOptions("monitor"));
+  Node service(TestNodeOptions("service"));
+  auto& w = service.CreateWriter<pivot::health::HeartbeatPubSubType>("pivot/mesh/heartbeat",
+                                                                    profile::kHeartbeat);
+  pivot::health::Heartbeat h;
+  h.name("service");
+  h.host("test");
+  h.pid(4242);
+  auto monitor = std::make_unique<HealthMonitor>(monitor_node);
+  const auto heard = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (monitor->Processes().empty() && std::chrono::steady_clock::now() < heard) {
+    ASSERT_TRUE(w.Write(h));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(monitor->Processes().size(), 1u) << "the monitor never heard the service";
+  monitor.reset();
+  // Heartbeats of new processes (new instances: the map grows) into the reader of the
+  // destroyed monitor, while the freed memory is reused.
+  for (int k = 0; k < 200; ++k) {
+    h.pid(5000 + k);
+    ASSERT_TRUE(w.Write(h));
+    std::vector<std::unique_ptr<std::string>> churn;
+    for (int j = 0; j < 50; ++j) churn.push_back(std::make_unique<std::string>(64, 'x'));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  h.pid(4242);
+  HealthMonitor again(monitor_node);  // and a new one on the same Node still works
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!again.Processes().count("service@test:4242") && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_TRUE(w.Write(h));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(again.Processes().count("service@test:4242"), 1u);
 }
 
 // Several robots on one domain (DESIGN §9): a named robot's topics live in its own partition,

@@ -3,9 +3,15 @@
 // declared dead when no heartbeat arrived for `silence_timeout` (heartbeats come at 4 Hz, so
 // the default 1 s is four missed beats) or when its writer's liveliness is lost; a process
 // whose last heartbeat said FINALIZED has exited cleanly.
+//
+// The heartbeat reader belongs to the Node and lives until the Node is destroyed, so its
+// callback may still run after the monitor is gone (a monitor declared after its Node is
+// destroyed first). The callback therefore shares the monitor's state rather than pointing
+// at the monitor: the monitor may be destroyed before or after its Node.
 
 #include <chrono>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -43,12 +49,16 @@ class HealthMonitor {
   static const char* StateName(pivot::health::LifecycleState state);
 
  private:
-  void OnHeartbeat(const pivot::health::Heartbeat& beat);
-  void ApplyTimeoutsLocked();
-  std::chrono::milliseconds timeout_;
-  std::mutex mutex_;
-  std::map<std::string, ProcessHealth> processes_;
-  std::vector<HealthEvent> pending_;
+  struct State {
+    explicit State(std::chrono::milliseconds t) : timeout(t) {}
+    void OnHeartbeat(const pivot::health::Heartbeat& beat);
+    void ApplyTimeoutsLocked();
+    const std::chrono::milliseconds timeout;
+    std::mutex mutex;
+    std::map<std::string, ProcessHealth> processes;
+    std::vector<HealthEvent> pending;
+  };
+  std::shared_ptr<State> state_;  // shared with the reader's callback
 };
 
 }  // namespace pivot::mesh
