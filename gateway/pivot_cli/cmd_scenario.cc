@@ -19,7 +19,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <regex>
 #include <thread>
 
 #include <pivot_idl/control.h>
@@ -592,6 +594,97 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   return ok ? 0 : 1;
 }
 
+// "A" or "A-B" (A <= B, at most 1000 seeds) -> [first, last]; false with a reason otherwise.
+bool ParseSeedRange(const std::string& text, std::uint64_t* first, std::uint64_t* last, std::string* why) {
+  const std::regex re(R"(^\s*(\d{1,9})\s*(?:-\s*(\d{1,9})\s*)?$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, re)) {
+    *why = "--seeds wants FIRST-LAST or one seed, e.g. 1-10 (got '" + text + "')";
+    return false;
+  }
+  *first = std::stoull(m[1].str());
+  *last = m[2].matched ? std::stoull(m[2].str()) : *first;
+  if (*last < *first) {
+    *why = "--seeds: the last seed is below the first ('" + text + "')";
+    return false;
+  }
+  if (*last - *first >= 1000) {
+    *why = "--seeds: at most 1000 seeds at a time ('" + text + "')";
+    return false;
+  }
+  return true;
+}
+
+// One scene over a range of the simulator's noise seeds: run N in OUT/seed-N, then a table of
+// what each run did and OUT/seeds.json. A scene runs on seed 1 everywhere else; this shows how
+// robust that result is. Exit 0 when every run met the scene's expect: bounds, 1 when one did
+// not, 2 when one could not be run or scored.
+int RunSeeds(CliContext& context, const std::string& file, const std::string& out_dir, bool plots,
+             std::uint64_t first, std::uint64_t last) {
+  nlohmann::json rows = nlohmann::json::array();
+  int passed = 0;
+  bool unscored = false;
+  const std::uint64_t count = last - first + 1;
+  for (std::uint64_t seed = first; seed <= last && !context.stop().stop_requested(); ++seed) {
+    const std::string dir = (fs::path(out_dir) / ("seed-" + std::to_string(seed))).string();
+    std::printf("=== seed %llu (%llu of %llu) ===\n", static_cast<unsigned long long>(seed),
+                static_cast<unsigned long long>(seed - first + 1), static_cast<unsigned long long>(count));
+    std::fflush(stdout);
+    const int rc = RunScenario(context, file, dir, plots, false, seed);
+    nlohmann::json row = {{"seed", seed}, {"exit_code", rc}, {"out", dir}};
+    std::ifstream in(fs::path(dir) / "summary.json");
+    const nlohmann::json summary = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    if (summary.is_object()) {
+      row["ok"] = summary.value("ok", false);
+      row["fell"] = summary.value("fell", false);
+      const auto& ps = summary.contains("balance") ? summary["balance"]["max_ps_error_m"] : nlohmann::json();
+      row["max_ps_error_m"] = ps;
+      nlohmann::json goals = nlohmann::json::array();
+      for (const auto& g : summary.value("goals", nlohmann::json::array())) {
+        goals.push_back({{"status", g.value("status", "")},
+                         {"error_m", g.contains("error_m") ? g["error_m"] : nlohmann::json()},
+                         {"error_yaw_rad", g.contains("error_yaw_rad") ? g["error_yaw_rad"] : nlohmann::json()}});
+      }
+      row["goals"] = goals;
+    }
+    if (rc == 0) ++passed;
+    if (rc == 2 || !summary.is_object()) unscored = true;
+    rows.push_back(std::move(row));
+  }
+  auto num = [](const nlohmann::json& v, const char* fmt) {
+    if (!v.is_number()) return std::string("-");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, fmt, v.get<double>());
+    return std::string(buf);
+  };
+  std::printf("\n%-6s %-5s %-6s %-9s %s\n", "SEED", "EXIT", "FELL", "MAX_PS_M", "GOALS (status error_m error_yaw_rad)");
+  for (const auto& r : rows) {
+    std::string goals;
+    for (const auto& g : r.value("goals", nlohmann::json::array())) {
+      goals += g["status"].get<std::string>() + " " + num(g["error_m"], "%.4f") + " " +
+               num(g["error_yaw_rad"], "%.4f") + "  ";
+    }
+    std::printf("%-6llu %-5d %-6s %-9s %s\n", static_cast<unsigned long long>(r["seed"].get<std::uint64_t>()),
+                r["exit_code"].get<int>(), r.value("fell", false) ? "yes" : "no",
+                num(r.contains("max_ps_error_m") ? r["max_ps_error_m"] : nlohmann::json(), "%.4f").c_str(),
+                goals.c_str());
+  }
+  std::printf("%d of %zu runs met the scene's expect: bounds%s\n", passed, rows.size(),
+              rows.size() < count ? " (stopped early)" : "");
+  const nlohmann::json all = {{"scenario", file}, {"first_seed", first}, {"last_seed", last},
+                              {"runs", rows.size()}, {"passed", passed}, {"rows", rows}};
+  const std::string json_path = (fs::path(out_dir) / "seeds.json").string();
+  std::ofstream out(json_path);
+  out << all.dump(2) << "\n";
+  if (!out) {
+    std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+    return 2;
+  }
+  std::printf("table: %s\n", json_path.c_str());
+  if (unscored) return 2;
+  return passed == static_cast<int>(count) ? 0 : 1;
+}
+
 }  // namespace
 
 void AddScenarioCommand(CLI::App& app, CliContext& context) {
@@ -609,9 +702,24 @@ void AddScenarioCommand(CLI::App& app, CliContext& context) {
   // The sensor-noise seed is not a scene key (DESIGN §7 fixes them): every scene runs on seed 1,
   // so its result is reproducible; other seeds show how robust that result is.
   auto seed = std::make_shared<std::uint64_t>(1);
-  cmd->add_option("--seed", *seed, "sensor noise seed of the simulator (default 1, as the tests run)");
-  cmd->callback([&context, file, out, no_plots, console, seed] {
-    context.run = [&context, file, out, no_plots, console, seed] {
+  auto* seed_opt = cmd->add_option("--seed", *seed, "sensor noise seed of the simulator (default 1, as the tests run)");
+  auto seeds = std::make_shared<std::string>();
+  cmd->add_option("--seeds", *seeds,
+                  "run the scene once per seed of FIRST-LAST (e.g. 1-10), each in OUT/seed-N, and print a "
+                  "table of the runs (also OUT/seeds.json)")
+      ->excludes(seed_opt)
+      ->excludes("--console");
+  cmd->callback([&context, file, out, no_plots, console, seed, seeds] {
+    context.run = [&context, file, out, no_plots, console, seed, seeds] {
+      if (!seeds->empty()) {
+        std::uint64_t first = 0, last = 0;
+        std::string why;
+        if (!ParseSeedRange(*seeds, &first, &last, &why)) {
+          std::fprintf(stderr, "%s\n", why.c_str());
+          return 2;
+        }
+        return RunSeeds(context, *file, *out, !*no_plots, first, last);
+      }
       return RunScenario(context, *file, *out, !*no_plots, *console, *seed);
     };
   });

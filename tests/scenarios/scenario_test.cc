@@ -171,4 +171,32 @@ TEST(ScenarioTest, GoalSceneWithABadGoalIsRejectedAndNothingMoves) {
   EXPECT_NE(r.output.find("pivot move"), std::string::npos) << r.output;
 }
 
+// `pivot scenario --seeds A-B` runs a scene once per noise seed, each in OUT/seed-N, and tables
+// them (OUT/seeds.json); a malformed range is refused before anything runs.
+TEST(ScenarioTest, SeedsRunTheSceneOncePerSeedAndTableTheRuns) {
+  const SceneRun r = pivot::testing::RunScene("bad-goal-nan", 91, std::chrono::minutes(5),
+                                              {"--seeds", "3-4", "--no-plots"});
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 of 2 runs met the scene's expect: bounds"), std::string::npos) << r.output;
+  std::ifstream in(r.out_dir + "/seeds.json");
+  ASSERT_TRUE(in) << "no seeds.json in " << r.out_dir;
+  const json table = json::parse(in, nullptr, false);
+  ASSERT_TRUE(table.is_object()) << "seeds.json is not JSON";
+  EXPECT_EQ(table["passed"], 2);
+  ASSERT_EQ(table["rows"].size(), 2u) << table;
+  for (int k = 0; k < 2; ++k) {
+    const json& row = table["rows"][static_cast<size_t>(k)];
+    EXPECT_EQ(row["seed"], 3 + k);
+    EXPECT_EQ(row["exit_code"], 0);
+    ASSERT_EQ(row["goals"].size(), 1u) << row;
+    EXPECT_EQ(row["goals"][0]["status"], "REJECTED");
+    std::ifstream summary(r.out_dir + "/seed-" + std::to_string(3 + k) + "/summary.json");
+    EXPECT_TRUE(summary) << "seed " << 3 + k << " wrote no summary.json";
+  }
+
+  const SceneRun bad = pivot::testing::RunScene("bad-goal-nan", 92, std::chrono::minutes(1), {"--seeds", "9-2"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("the last seed is below the first"), std::string::npos) << bad.output;
+}
+
 }  // namespace
