@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <regex>
 #include <thread>
@@ -239,8 +238,9 @@ bool StatusFlowing(Progress& progress) {
   return progress.have_status;
 }
 
+// `summary_out`, when given, receives the run's summary (null if it could not be scored).
 int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
-                bool plots, bool console, std::uint64_t seed) {
+                bool plots, bool console, std::uint64_t seed, nlohmann::json* summary_out = nullptr) {
   pivot::scenario::ScenarioSpec spec;
   try {
     spec = pivot::scenario::LoadScenario(file);
@@ -575,6 +575,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     results = pivot::scenario::CheckExpectations(spec, summary);
     pivot::scenario::FinishSummary(&summary, results);
     pivot::scenario::WriteSummary(summary, (fs::path(out_dir) / "summary.json").string());
+    if (summary_out != nullptr) *summary_out = summary;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "scoring %s failed: %s\n", mcap.c_str(), e.what());
     return 2;
@@ -630,43 +631,41 @@ int RunSeeds(CliContext& context, const std::string& file, const std::string& ou
     std::printf("=== seed %llu (%llu of %llu) ===\n", static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed - first + 1), static_cast<unsigned long long>(count));
     std::fflush(stdout);
-    const int rc = RunScenario(context, file, dir, plots, false, seed);
+    nlohmann::json summary;
+    const int rc = RunScenario(context, file, dir, plots, false, seed, &summary);
     nlohmann::json row = {{"seed", seed}, {"exit_code", rc}, {"out", dir}};
-    std::ifstream in(fs::path(dir) / "summary.json");
-    const nlohmann::json summary = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
     if (summary.is_object()) {
+      using Ptr = nlohmann::json::json_pointer;
       row["ok"] = summary.value("ok", false);
       row["fell"] = summary.value("fell", false);
-      const auto& ps = summary.contains("balance") ? summary["balance"]["max_ps_error_m"] : nlohmann::json();
-      row["max_ps_error_m"] = ps;
-      nlohmann::json goals = nlohmann::json::array();
+      row["max_ps_error_m"] = summary.value(Ptr("/balance/max_ps_error_m"), nlohmann::json());
+      row["goals"] = nlohmann::json::array();
       for (const auto& g : summary.value("goals", nlohmann::json::array())) {
-        goals.push_back({{"status", g.value("status", "")},
-                         {"error_m", g.contains("error_m") ? g["error_m"] : nlohmann::json()},
-                         {"error_yaw_rad", g.contains("error_yaw_rad") ? g["error_yaw_rad"] : nlohmann::json()}});
+        row["goals"].push_back({{"status", g.value("status", "")},
+                                {"error_m", g.value("error_m", nlohmann::json())},
+                                {"error_yaw_rad", g.value("error_yaw_rad", nlohmann::json())}});
       }
-      row["goals"] = goals;
     }
     if (rc == 0) ++passed;
     if (rc == 2 || !summary.is_object()) unscored = true;
     rows.push_back(std::move(row));
   }
-  auto num = [](const nlohmann::json& v, const char* fmt) {
+  auto num = [](const nlohmann::json& v) {
     if (!v.is_number()) return std::string("-");
     char buf[32];
-    std::snprintf(buf, sizeof buf, fmt, v.get<double>());
+    std::snprintf(buf, sizeof buf, "%.4f", v.get<double>());
     return std::string(buf);
   };
   std::printf("\n%-6s %-5s %-6s %-9s %s\n", "SEED", "EXIT", "FELL", "MAX_PS_M", "GOALS (status error_m error_yaw_rad)");
   for (const auto& r : rows) {
     std::string goals;
     for (const auto& g : r.value("goals", nlohmann::json::array())) {
-      goals += g["status"].get<std::string>() + " " + num(g["error_m"], "%.4f") + " " +
-               num(g["error_yaw_rad"], "%.4f") + "  ";
+      goals += g["status"].get<std::string>() + " " + num(g["error_m"]) + " " +
+               num(g["error_yaw_rad"]) + "  ";
     }
     std::printf("%-6llu %-5d %-6s %-9s %s\n", static_cast<unsigned long long>(r["seed"].get<std::uint64_t>()),
                 r["exit_code"].get<int>(), r.value("fell", false) ? "yes" : "no",
-                num(r.contains("max_ps_error_m") ? r["max_ps_error_m"] : nlohmann::json(), "%.4f").c_str(),
+                num(r.value("max_ps_error_m", nlohmann::json())).c_str(),
                 goals.c_str());
   }
   std::printf("%d of %zu runs met the scene's expect: bounds%s\n", passed, rows.size(),
@@ -674,10 +673,10 @@ int RunSeeds(CliContext& context, const std::string& file, const std::string& ou
   const nlohmann::json all = {{"scenario", file}, {"first_seed", first}, {"last_seed", last},
                               {"runs", rows.size()}, {"passed", passed}, {"rows", rows}};
   const std::string json_path = (fs::path(out_dir) / "seeds.json").string();
-  std::ofstream out(json_path);
-  out << all.dump(2) << "\n";
-  if (!out) {
-    std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+  try {
+    pivot::scenario::WriteSummary(all, json_path);  // pretty JSON, throws naming the path
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
   std::printf("table: %s\n", json_path.c_str());
