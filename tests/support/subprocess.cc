@@ -25,12 +25,6 @@ std::string SourceDir() {
   return dir;
 }
 
-std::string MakeTempDir(const std::string& prefix) {
-  std::string pattern = "/tmp/" + prefix + "_XXXXXX";
-  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-  return pattern;
-}
-
 Subprocess::Subprocess(std::vector<std::string> argv,
                        std::vector<std::pair<std::string, std::string>> env,
                        std::string output_path)

@@ -16,7 +16,9 @@ namespace pivot::testing {
 std::string BinDir();
 /// The project's source root (env PIVOT_SOURCE_DIR).
 std::string SourceDir();
-/// A fresh directory under /tmp, removed by nobody (tests leave their evidence behind).
+/// A fresh directory /tmp/PREFIX_XXXXXX. Removed when the test that made it passes (made outside
+/// a test: when its suite, or the whole program, passes); kept and named on stdout when it fails,
+/// or always with PIVOT_KEEP_TEST_DIRS set. Only in a gtest program: elsewhere nobody removes it.
 std::string MakeTempDir(const std::string& prefix);
 /// The whole content of a file ("" if it cannot be read).
 std::string ReadFile(const std::string& path);
