@@ -29,7 +29,10 @@ void AddEchoCommand(CLI::App& app, CliContext& context) {
                   "seconds to wait for a writer of the topic (default 10)");
   cmd->callback([&context, flags] {
     context.run = [&context, flags]() -> int {
+      // Before the node: its DDS threads call the callbacks below until it is destroyed.
       pivot::mesh::TopicWatcher watcher;
+      std::mutex mutex;
+      std::atomic<int> printed{0};
       auto node = context.MakeNode("pivot-echo", [&watcher](const pivot::mesh::DiscoveredEndpoint& e) {
         watcher.OnDiscovery(e);
       });
@@ -50,8 +53,6 @@ void AddEchoCommand(CLI::App& app, CliContext& context) {
                       type_name);
         return 1;
       }
-      std::mutex mutex;
-      std::atomic<int> printed{0};
       node->CreateRawReader(
           flags->topic, pivot::bag::RawTypeFor(*type), pivot::mesh::profile::kRecord,
           [&](const pivot::mesh::RawSample& sample, const pivot::mesh::SampleMeta&) {

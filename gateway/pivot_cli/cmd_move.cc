@@ -82,12 +82,13 @@ nlohmann::json ToJson(const api::GoalState& s, const api::MoveBoxGoal& goal) {
 }
 
 int RunMove(CliContext& context, const MoveArgs& a) {
+  // Before the node: its DDS threads call the callbacks below until it is destroyed.
   Seen seen;
+  const std::string id = a.id.empty() ? GeneratedId() : a.id;
   auto node = context.MakeNode("pivot-move");
   og::LoadOperatorProfiles();
   auto& goal_writer = node->CreateWriter<api::MoveBoxGoalPubSubType>("pivot/api/goal", og::kGoalProfile);
   auto& cancel_writer = node->CreateWriter<api::CancelGoalPubSubType>("pivot/api/cancel", og::kGoalProfile);
-  const std::string id = a.id.empty() ? GeneratedId() : a.id;
   auto& state_reader = node->CreateReader<api::GoalStatePubSubType>(
       "pivot/api/goal_state", og::kGoalStateProfile,
       [&seen, &id](const api::GoalState& s, const pivot::mesh::SampleMeta& meta) {

@@ -278,8 +278,10 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   node_options.domain = domain;
   node_options.robot = mesh.robot;
   node_options.profile_path = pivot::mesh::ResolveProfilePath(context.common.profile);
-  pivot::mesh::Node node(node_options);
+  // Before the nodes: their DDS threads call back into these until the nodes are destroyed.
+  Progress progress;
   pivot::mesh::TopicWatcher watcher;
+  pivot::mesh::Node node(node_options);
   auto record_options = node_options;
   record_options.name += "-record";
   record_options.on_discovery = [&watcher](const pivot::mesh::DiscoveredEndpoint& e) {
@@ -291,7 +293,6 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   ro.domain = domain;
   pivot::bag::Recorder recorder(record_node, watcher, ro);
 
-  Progress progress;
   node.CreateReader<ctl::ControlStatusPubSubType>(
       "pivot/control/status", pivot::mesh::profile::kStream,
       [&](const ctl::ControlStatus& s, const pivot::mesh::SampleMeta&) {

@@ -130,7 +130,9 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
 };
 
 /// Typed reader. If a callback is given it is called on the DDS listener thread for every
-/// valid sample; otherwise samples are taken with Take().
+/// valid sample; otherwise samples are taken with Take(). The reader, and so its callback,
+/// lives until its Node is destroyed: whatever the callback captures must outlive the Node
+/// (declare it before the Node, or share it with the callback as HealthMonitor does).
 template <class PubSubT>
 class Reader : public ReaderBase {
  public:
