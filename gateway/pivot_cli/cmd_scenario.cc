@@ -5,6 +5,7 @@
 // the mesh), follows it to the end,
 // stops everything, scores the recording into DIR/summary.json (ground truth is read here, by
 // the scorer, never by the services) and exits 0 only if the scene's `expect:` bounds held.
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <spdlog/spdlog.h>
 #include <signal.h>
@@ -19,6 +20,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <mutex>
 #include <regex>
 #include <thread>
@@ -199,17 +202,27 @@ bool RecorderReady(pivot::bag::Recorder& recorder) {
   return recorder.MatchedWriters("pivot/control/plan_result") > 0 && recorder.counters().received.load() >= 20;
 }
 
-// One `pivot move` of a goal scene, as a child process that shares this terminal (its progress
-// bar is the scene's progress while it runs).
-struct MoveChild {
+// A child process of this tool: one `pivot move` of a goal scene, sharing this terminal (its
+// progress bar is the scene's progress while it runs), or one seed's `pivot scenario` of a
+// parallel seed sweep, its output in a file.
+struct ChildProcess {
   pid_t pid = -1;
   int exit_code = -1;
 
-  bool Start(const std::vector<std::string>& argv) {
+  // `output` empty: the child writes to this terminal; else stdout and stderr go to that file.
+  bool Start(const std::vector<std::string>& argv, const std::string& output = "") {
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
-    return posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) == 0;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (!output.empty()) {
+      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    }
+    const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    return rc == 0;
   }
   // True once it has exited (exit_code set: its status, or 128 + signal).
   bool Done() {
@@ -220,11 +233,14 @@ struct MoveChild {
     pid = -1;
     return true;
   }
-  // Ctrl-C semantics: `pivot move` cancels its goal on SIGINT and exits.
-  void Interrupt() {
+  // Ctrl-C semantics: `pivot move` cancels its goal on SIGINT and exits, `pivot scenario` stops
+  // its mesh and writes what it has; SIGKILL after `grace`.
+  void Interrupt(std::chrono::milliseconds grace = std::chrono::seconds(5)) {
     if (pid <= 0) return;
     kill(pid, SIGINT);
-    for (int i = 0; i < 100 && !Done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto deadline = std::chrono::steady_clock::now() + grace;
+    while (!Done() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (pid > 0) {
       kill(pid, SIGKILL);
       waitpid(pid, nullptr, 0);
@@ -365,7 +381,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
   constexpr int kRunning = -1000;
   std::vector<std::string> goal_ids;
   std::vector<int> goal_exits(spec.goals.size(), kRunning);
-  MoveChild move, preempted;  // the current goal's `pivot move`; a preempted one still ending
+  ChildProcess move, preempted;  // the current goal's `pivot move`; a preempted one still ending
   size_t preempted_goal = 0;
   bool goals_ended = false;
   auto move_argv = [&](size_t i) {
@@ -428,7 +444,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
         if (preempt) {
           preempted = move;
           preempted_goal = cur;
-          move = MoveChild{};
+          move = ChildProcess{};
         }
         if (preempt || goal_exits[cur] != kRunning) {
           goal_ids.push_back(spec.name + "-goal-" + std::to_string(next + 1));
@@ -617,39 +633,128 @@ bool ParseSeedRange(const std::string& text, std::uint64_t* first, std::uint64_t
   return true;
 }
 
+// What the seed table shows of one run (`summary` null when the run wrote none).
+nlohmann::json SeedRow(std::uint64_t seed, int exit_code, const std::string& dir, const nlohmann::json& summary) {
+  nlohmann::json row = {{"seed", seed}, {"exit_code", exit_code}, {"out", dir}};
+  if (!summary.is_object()) return row;
+  using Ptr = nlohmann::json::json_pointer;
+  row["ok"] = summary.value("ok", false);
+  row["fell"] = summary.value("fell", false);
+  row["max_ps_error_m"] = summary.value(Ptr("/balance/max_ps_error_m"), nlohmann::json());
+  row["goals"] = nlohmann::json::array();
+  for (const auto& g : summary.value("goals", nlohmann::json::array())) {
+    row["goals"].push_back({{"status", g.value("status", "")},
+                            {"error_m", g.value("error_m", nlohmann::json())},
+                            {"error_yaw_rad", g.value("error_yaw_rad", nlohmann::json())}});
+  }
+  return row;
+}
+
+// `jobs` seeds at a time, each a child `pivot scenario --seed N` on its own domain (base + slot)
+// with its output in OUT/seed-N/scenario.log. The scenes run in lockstep, so a seed's result
+// does not depend on how many run beside it; on 2 cores two at a time give ~1.4x the runs per
+// hour. Returns the rows in seed order (fewer when stopped).
+std::vector<nlohmann::json> RunSeedsInParallel(CliContext& context, const std::string& file,
+                                               const std::string& out_dir, bool plots, std::uint64_t first,
+                                               std::uint64_t last, int jobs) {
+  const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
+  const int base = explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain)
+                                   : 100 + static_cast<int>(getpid() % 100);
+  std::error_code ec;
+  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
+  struct Slot {
+    ChildProcess child;
+    std::uint64_t seed = 0;
+    std::string dir;
+    bool busy = false;
+  };
+  std::vector<Slot> slots(static_cast<std::size_t>(jobs));
+  std::map<std::uint64_t, nlohmann::json> rows;
+  const std::uint64_t count = last - first + 1;
+  std::uint64_t next = first;
+  auto busy = [&] { return std::any_of(slots.begin(), slots.end(), [](const Slot& s) { return s.busy; }); };
+  // A run that ended, interrupted or not: its row from what it wrote.
+  auto finish = [&](Slot& s) {
+    s.busy = false;
+    std::ifstream in(fs::path(s.dir) / "summary.json");
+    const nlohmann::json summary = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    rows[s.seed] = SeedRow(s.seed, s.child.exit_code, s.dir, summary.is_discarded() ? nlohmann::json() : summary);
+    std::string goals;
+    for (const auto& g : rows[s.seed].value("goals", nlohmann::json::array()))
+      goals += " " + g["status"].get<std::string>();
+    std::printf("seed %llu: exit %d%s (%zu of %llu done)\n", static_cast<unsigned long long>(s.seed),
+                s.child.exit_code, goals.c_str(), rows.size(), static_cast<unsigned long long>(count));
+    std::fflush(stdout);
+  };
+  while (next <= last || busy()) {
+    if (context.stop().stop_requested()) {
+      // The children had the terminal's SIGINT too; each stops its mesh and scores what it has.
+      for (Slot& s : slots) {
+        if (!s.busy) continue;
+        s.child.Interrupt(std::chrono::seconds(60));
+        finish(s);
+      }
+      break;
+    }
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      Slot& s = slots[k];
+      if (s.busy || next > last) continue;
+      s.seed = next++;
+      s.dir = (fs::path(out_dir) / ("seed-" + std::to_string(s.seed))).string();
+      fs::create_directories(s.dir, ec);
+      const int domain = base + static_cast<int>(k);
+      std::vector<std::string> argv = {exe, "--domain", std::to_string(domain), "--log-level", context.common.log_level};
+      if (!context.common.profile.empty()) argv.insert(argv.end(), {"--profile", context.common.profile});
+      if (!context.common.robot.empty()) argv.insert(argv.end(), {"--robot", context.common.robot});
+      argv.insert(argv.end(), {"scenario", file, "--out", s.dir, "--seed", std::to_string(s.seed)});
+      if (!plots) argv.push_back("--no-plots");
+      const std::string log = (fs::path(s.dir) / "scenario.log").string();
+      s.busy = s.child.Start(argv, log);
+      if (!s.busy) {
+        std::fprintf(stderr, "seed %llu: cannot start %s\n", static_cast<unsigned long long>(s.seed), exe.c_str());
+        rows[s.seed] = SeedRow(s.seed, 2, s.dir, nullptr);
+        continue;
+      }
+      std::printf("seed %llu: started on domain %d, output %s\n", static_cast<unsigned long long>(s.seed), domain,
+                  log.c_str());
+      std::fflush(stdout);
+    }
+    for (Slot& s : slots)
+      if (s.busy && s.child.Done()) finish(s);
+    context.stop().WaitFor(std::chrono::milliseconds(200));
+  }
+  std::vector<nlohmann::json> ordered;
+  for (auto& [seed, row] : rows) ordered.push_back(std::move(row));
+  return ordered;
+}
+
 // One scene over a range of the simulator's noise seeds: run N in OUT/seed-N, then a table of
 // what each run did and OUT/seeds.json. A scene runs on seed 1 everywhere else; this shows how
 // robust that result is. Exit 0 when every run met the scene's expect: bounds, 1 when one did
 // not, 2 when one could not be run or scored.
 int RunSeeds(CliContext& context, const std::string& file, const std::string& out_dir, bool plots,
-             std::uint64_t first, std::uint64_t last) {
+             std::uint64_t first, std::uint64_t last, int jobs) {
   nlohmann::json rows = nlohmann::json::array();
+  const std::uint64_t count = last - first + 1;
+  if (jobs > 1) {
+    for (auto& row : RunSeedsInParallel(context, file, out_dir, plots, first, last, jobs)) rows.push_back(std::move(row));
+  } else {
+    for (std::uint64_t seed = first; seed <= last && !context.stop().stop_requested(); ++seed) {
+      const std::string dir = (fs::path(out_dir) / ("seed-" + std::to_string(seed))).string();
+      std::printf("=== seed %llu (%llu of %llu) ===\n", static_cast<unsigned long long>(seed),
+                  static_cast<unsigned long long>(seed - first + 1), static_cast<unsigned long long>(count));
+      std::fflush(stdout);
+      nlohmann::json summary;
+      const int rc = RunScenario(context, file, dir, plots, false, seed, &summary);
+      rows.push_back(SeedRow(seed, rc, dir, summary));
+    }
+  }
   int passed = 0;
   bool unscored = false;
-  const std::uint64_t count = last - first + 1;
-  for (std::uint64_t seed = first; seed <= last && !context.stop().stop_requested(); ++seed) {
-    const std::string dir = (fs::path(out_dir) / ("seed-" + std::to_string(seed))).string();
-    std::printf("=== seed %llu (%llu of %llu) ===\n", static_cast<unsigned long long>(seed),
-                static_cast<unsigned long long>(seed - first + 1), static_cast<unsigned long long>(count));
-    std::fflush(stdout);
-    nlohmann::json summary;
-    const int rc = RunScenario(context, file, dir, plots, false, seed, &summary);
-    nlohmann::json row = {{"seed", seed}, {"exit_code", rc}, {"out", dir}};
-    if (summary.is_object()) {
-      using Ptr = nlohmann::json::json_pointer;
-      row["ok"] = summary.value("ok", false);
-      row["fell"] = summary.value("fell", false);
-      row["max_ps_error_m"] = summary.value(Ptr("/balance/max_ps_error_m"), nlohmann::json());
-      row["goals"] = nlohmann::json::array();
-      for (const auto& g : summary.value("goals", nlohmann::json::array())) {
-        row["goals"].push_back({{"status", g.value("status", "")},
-                                {"error_m", g.value("error_m", nlohmann::json())},
-                                {"error_yaw_rad", g.value("error_yaw_rad", nlohmann::json())}});
-      }
-    }
+  for (const auto& row : rows) {
+    const int rc = row["exit_code"].get<int>();
     if (rc == 0) ++passed;
-    if (rc == 2 || !summary.is_object()) unscored = true;
-    rows.push_back(std::move(row));
+    if (rc == 2 || !row.contains("ok")) unscored = true;
   }
   auto num = [](const nlohmann::json& v) {
     if (!v.is_number()) return std::string("-");
@@ -709,8 +814,14 @@ void AddScenarioCommand(CLI::App& app, CliContext& context) {
                   "table of the runs (also OUT/seeds.json)")
       ->excludes(seed_opt)
       ->excludes("--console");
-  cmd->callback([&context, file, out, no_plots, console, seed, seeds] {
-    context.run = [&context, file, out, no_plots, console, seed, seeds] {
+  auto jobs = std::make_shared<int>(1);
+  cmd->add_option("--jobs", *jobs,
+                  "with --seeds: run this many seeds at a time, each as its own `pivot scenario` on domains "
+                  "D, D+1, ... (output in OUT/seed-N/scenario.log; default 1, in this process)")
+      ->check(CLI::Range(1, 16))
+      ->needs("--seeds");
+  cmd->callback([&context, file, out, no_plots, console, seed, seeds, jobs] {
+    context.run = [&context, file, out, no_plots, console, seed, seeds, jobs] {
       if (!seeds->empty()) {
         std::uint64_t first = 0, last = 0;
         std::string why;
@@ -718,7 +829,7 @@ void AddScenarioCommand(CLI::App& app, CliContext& context) {
           std::fprintf(stderr, "%s\n", why.c_str());
           return 2;
         }
-        return RunSeeds(context, *file, *out, !*no_plots, first, last);
+        return RunSeeds(context, *file, *out, !*no_plots, first, last, *jobs);
       }
       return RunScenario(context, *file, *out, !*no_plots, *console, *seed);
     };

@@ -172,7 +172,8 @@ TEST(ScenarioTest, GoalSceneWithABadGoalIsRejectedAndNothingMoves) {
 }
 
 // `pivot scenario --seeds A-B` runs a scene once per noise seed, each in OUT/seed-N, and tables
-// them (OUT/seeds.json); a malformed range is refused before anything runs.
+// them (OUT/seeds.json), in this process or (--jobs) as child processes side by side; a
+// malformed range is refused before anything runs.
 TEST(ScenarioTest, SeedsRunTheSceneOncePerSeedAndTableTheRuns) {
   const SceneRun r = pivot::testing::RunScene("bad-goal-nan", 91, std::chrono::minutes(5),
                                               {"--seeds", "3-4", "--no-plots"});
@@ -192,6 +193,30 @@ TEST(ScenarioTest, SeedsRunTheSceneOncePerSeedAndTableTheRuns) {
     EXPECT_EQ(row["goals"][0]["status"], "REJECTED");
     std::ifstream summary(r.out_dir + "/seed-" + std::to_string(3 + k) + "/summary.json");
     EXPECT_TRUE(summary) << "seed " << 3 + k << " wrote no summary.json";
+  }
+
+  // --jobs 2: the same runs as child processes, two at a time on domains 93 and 94, the same table.
+  const SceneRun par = pivot::testing::RunScene("bad-goal-nan", 93, std::chrono::minutes(5),
+                                                {"--seeds", "3-4", "--no-plots", "--jobs", "2"});
+  EXPECT_EQ(par.exit_code, 0) << par.output;
+  EXPECT_NE(par.output.find("seed 3: started on domain 93"), std::string::npos) << par.output;
+  EXPECT_NE(par.output.find("seed 4: started on domain 94"), std::string::npos) << par.output;
+  std::ifstream par_in(par.out_dir + "/seeds.json");
+  ASSERT_TRUE(par_in) << "no seeds.json in " << par.out_dir;
+  const json par_table = json::parse(par_in, nullptr, false);
+  ASSERT_TRUE(par_table.is_object()) << "seeds.json is not JSON";
+  ASSERT_EQ(par_table["rows"].size(), 2u) << par_table;
+  for (int k = 0; k < 2; ++k) {
+    const std::string log = par.out_dir + "/seed-" + std::to_string(3 + k) + "/scenario.log";
+    EXPECT_NE(pivot::testing::ReadFile(log).find("summary:"), std::string::npos) << log;
+    const json& p = par_table["rows"][static_cast<size_t>(k)];
+    const json& q = table["rows"][static_cast<size_t>(k)];
+    for (const char* key : {"seed", "exit_code", "ok", "fell"}) EXPECT_EQ(p[key], q[key]) << key << ": " << p << " vs " << q;
+    ASSERT_EQ(p["goals"].size(), 1u) << p;
+    EXPECT_EQ(p["goals"][0]["status"], q["goals"][0]["status"]);
+    // The held box's yaw after the rejected goal: how long a scene holds depends on the wall
+    // clock (when the goal was answered), so it drifts by ~1e-10 rad between runs.
+    EXPECT_NEAR(p["goals"][0]["error_yaw_rad"].get<double>(), q["goals"][0]["error_yaw_rad"].get<double>(), 1e-6);
   }
 
   const SceneRun bad = pivot::testing::RunScene("bad-goal-nan", 92, std::chrono::minutes(1), {"--seeds", "9-2"});
