@@ -23,44 +23,46 @@ std::vector<std::string> Paths(const std::string& output, const std::string& key
   return paths;
 }
 
-RunResult Probe(const std::string& filter, std::vector<std::pair<std::string, std::string>> env = {}) {
-  return RunCommand({"temp_dir_probe", "--gtest_filter=" + filter}, std::move(env), std::chrono::seconds(60));
+// Runs temp_dir_probe on `filter` and collects the one test and one suite directory it printed.
+class TempDir : public ::testing::Test {
+ protected:
+  void RunProbe(const std::string& filter, bool passes,
+                std::vector<std::pair<std::string, std::string>> env = {}) {
+    const RunResult r = RunCommand({"temp_dir_probe", "--gtest_filter=" + filter}, std::move(env), std::chrono::seconds(60));
+    output_ = r.output;
+    ASSERT_EQ(r.exit_code == 0, passes) << "exit code " << r.exit_code << "\n" << output_;
+    const auto tests = Paths(output_, "test_dir");
+    const auto suites = Paths(output_, "suite_dir");
+    ASSERT_EQ(tests.size(), 1u) << output_;
+    ASSERT_EQ(suites.size(), 1u) << output_;
+    test_dir_ = tests[0];
+    suite_dir_ = suites[0];
+  }
+  // What the probe kept on purpose goes here.
+  void TearDown() override {
+    for (const std::string& d : {test_dir_, suite_dir_})
+      if (!d.empty()) std::filesystem::remove_all(d);
+  }
+  std::string output_, test_dir_, suite_dir_;
+};
+
+TEST_F(TempDir, PassingTestsLeaveNothingBehind) {
+  ASSERT_NO_FATAL_FAILURE(RunProbe("Probe.Passes:Probe.SeesTheSuiteDirectory", true));
+  EXPECT_FALSE(std::filesystem::exists(test_dir_)) << output_;
+  EXPECT_FALSE(std::filesystem::exists(suite_dir_)) << output_;
 }
 
-TEST(TempDir, PassingTestsLeaveNothingBehind) {
-  const RunResult r = Probe("Probe.Passes:Probe.SeesTheSuiteDirectory");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto test_dirs = Paths(r.output, "test_dir");
-  const auto suite_dirs = Paths(r.output, "suite_dir");
-  ASSERT_EQ(test_dirs.size(), 1u) << r.output;
-  ASSERT_EQ(suite_dirs.size(), 1u) << r.output;
-  EXPECT_FALSE(std::filesystem::exists(test_dirs[0])) << r.output;
-  EXPECT_FALSE(std::filesystem::exists(suite_dirs[0])) << r.output;
-}
-
-TEST(TempDir, AFailingTestKeepsAndNamesItsDirectory) {
-  const RunResult r = Probe("Probe.Fails");
-  EXPECT_NE(r.exit_code, 0) << r.output;
-  const auto test_dirs = Paths(r.output, "test_dir");
-  const auto suite_dirs = Paths(r.output, "suite_dir");
-  ASSERT_EQ(test_dirs.size(), 1u) << r.output;
-  ASSERT_EQ(suite_dirs.size(), 1u) << r.output;
-  EXPECT_TRUE(std::filesystem::is_directory(test_dirs[0])) << r.output;
-  EXPECT_NE(r.output.find("KEPT   ] " + test_dirs[0]), std::string::npos) << r.output;
+TEST_F(TempDir, AFailingTestKeepsAndNamesItsDirectory) {
+  ASSERT_NO_FATAL_FAILURE(RunProbe("Probe.Fails", false));
+  EXPECT_TRUE(std::filesystem::is_directory(test_dir_)) << output_;
+  EXPECT_NE(output_.find("KEPT   ] " + test_dir_), std::string::npos) << output_;
   // The suite failed too (one of its tests did), so its directory stays as well.
-  EXPECT_TRUE(std::filesystem::is_directory(suite_dirs[0])) << r.output;
-  for (const auto& d : test_dirs) std::filesystem::remove_all(d);
-  for (const auto& d : suite_dirs) std::filesystem::remove_all(d);
+  EXPECT_TRUE(std::filesystem::is_directory(suite_dir_)) << output_;
 }
 
-TEST(TempDir, KeepTestDirsKeepsEvenPassingOnes) {
-  const RunResult r = Probe("Probe.Passes", {{"PIVOT_KEEP_TEST_DIRS", "1"}});
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto test_dirs = Paths(r.output, "test_dir");
-  ASSERT_EQ(test_dirs.size(), 1u) << r.output;
-  EXPECT_TRUE(std::filesystem::is_directory(test_dirs[0])) << r.output;
-  for (const auto& d : test_dirs) std::filesystem::remove_all(d);
-  for (const auto& d : Paths(r.output, "suite_dir")) std::filesystem::remove_all(d);
+TEST_F(TempDir, KeepTestDirsKeepsEvenPassingOnes) {
+  ASSERT_NO_FATAL_FAILURE(RunProbe("Probe.Passes", true, {{"PIVOT_KEEP_TEST_DIRS", "1"}}));
+  EXPECT_TRUE(std::filesystem::is_directory(test_dir_)) << output_;
 }
 
 }  // namespace
