@@ -90,11 +90,19 @@ Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& 
   Eigen::Vector2d r(robot.x, robot.y);
   double r_yaw = robot.yaw;
   pg::FloorPose p = plan.initial;
+  int plan_primitives = 0;
+  for (const pg::PivotStep& s : plan.steps) plan_primitives += s.type == pg::StepType::kRotate;
+  const bool ends_plan = slice_primitives == plan_primitives;
   auto emit_steps = [&](const pg::FloorPose& b) {
     // The planner's stance rule: heading turns to the box only when it is more than half the
-    // yaw trigger off, so the sway of a straight waddle gives straight steps.
+    // yaw trigger off, so the sway of a straight waddle gives straight steps. The cycle that
+    // ends the plan squares the robot up to the box whatever the difference: no sway follows,
+    // and a robot left 7 deg off a turned box (a turn in place, 25 Dec) shifted its weight onto
+    // the left sole in that last step with its right arm out of reach, the left pad at 80-98 N
+    // and p_s out of the support (the four aborts of seeds 1-10 became one).
     const double dyaw_box = pg::WrapAngle(b.yaw - r_yaw);
-    const double yaw1 = std::abs(dyaw_box) > 0.5 * o.step_trigger_yaw_rad ? r_yaw + dyaw_box : r_yaw;
+    const double yaw1 =
+        ends_plan || std::abs(dyaw_box) > 0.5 * o.step_trigger_yaw_rad ? r_yaw + dyaw_box : r_yaw;
     const Eigen::Vector2d r1 = Eigen::Vector2d(b.x, b.y) + Rot(yaw1, body);
     const double turned = std::abs(dyaw_box);
     if ((r1 - r).norm() <= o.step_trigger_distance_m && turned <= o.step_trigger_yaw_rad) return;

@@ -112,6 +112,24 @@ TEST(PlanCycle, ATurnedBoxTurnsTheRobot) {
   }
 }
 
+// A robot a few degrees off the box (less than half the yaw trigger): the cycles of a walk keep
+// its heading (the waddle's sway is no reason to turn), the one that ends the plan turns it
+// square to the box.
+TEST(PlanCycle, TheCycleThatEndsThePlanSquaresTheRobotUpToTheBox) {
+  const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.88, 0.0, 0.0};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const double off = 0.3 * Options().step_trigger_yaw_rad;
+  const og::Stance robot{0.0, 0.0, off};
+  const og::Cycle first = og::MakeCycle(kBox, plan, robot, Options());
+  ASSERT_GT(first.robot_steps, 0);
+  ASSERT_LT(first.primitives, static_cast<int>(og::PrimitivesOf(plan.steps).size()));
+  EXPECT_NEAR(first.robot_after.yaw, off, 1e-12);
+  const og::Cycle whole = og::MakeCycle(kBox, plan, robot, Options(), 1000);
+  ASSERT_GT(whole.robot_steps, 0);
+  EXPECT_NEAR(whole.robot_after.yaw, whole.predicted_final.yaw, 1e-9);
+}
+
 TEST(PlanCycle, RefusesAPlanThatIsNotOk) {
   pg::Plan bad;
   EXPECT_THROW(og::MakeCycle(kBox, bad, og::Stance{}, Options()), std::invalid_argument);

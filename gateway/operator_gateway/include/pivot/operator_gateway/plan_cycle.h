@@ -62,9 +62,10 @@ struct Cycle {
 // The first cycle of `plan`, its steps re-derived from `robot` (measured): after the cycle's last
 // primitive (after each one with `step_each`) the robot steps when its stance target (box centre + robot offset, in the
 // robot's heading frame, heading turned to the box yaw only when it is more than half the yaw
-// trigger off) is more than the step trigger distance away or the box yaw is more than the yaw
-// trigger off the robot's heading; each step item within the planner's step length/turn
-// limits. Throws std::invalid_argument when `plan` is not ok.
+// trigger off, or always in the cycle that ends the plan) is more than the step trigger
+// distance away or the box yaw is more than the yaw trigger off the robot's heading; each step
+// item within the planner's step length/turn limits. Throws std::invalid_argument when `plan`
+// is not ok.
 Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& robot,
                 const pg::PlannerOptions& options, int max_primitives = 2, bool step_each = false);
 
