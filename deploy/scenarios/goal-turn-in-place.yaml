@@ -9,10 +9,11 @@
 # incline only 3 deg: at 4-5 deg it tilts the box out of the left arm's reach and the box was
 # lost; pivot_geometry README, "Turn in place"). The gateway runs it as two cycles (near + far,
 # then the finishing near turn, replanned from the measured pose), the controller's follow
-# steps turn the robot after each. 24 Dec 2026, seed 1: 0.0161 m / 0.0392 rad by the truth.
-# Over the simulator's noise seeds 1-5 it holds on 2 (seed 2: a balance fault in the last follow
-# step with the box 1.8 cm from the target; seeds 4 and 5 end 0.052 rad / 5 cm off by the truth
-# while the hands measured the box within the tolerance).
+# steps turn the robot after each, and the last cycle's step squares it up to the box.
+# 25 Dec 2026, seed 1: 0.0159 m / 0.0380 rad by the truth. Over the simulator's noise seeds
+# 1-10 (`pivot scenario THIS --out DIR --seeds 1-10 --jobs 2`) it holds on 3; 9 of 10 succeed
+# by the hands' measurement, 5 of them 2.6-4.3 cm off by the truth (the box slides in the grasp;
+# operator_gateway README).
 name: goal-turn-in-place
 box: {size: [0.2, 0.35, 1.2], mass: 3.0, pose: [0.38, 0.0, 0.0], friction: 0.5}
 grasp: {height: 0.62, force: 25.0}
