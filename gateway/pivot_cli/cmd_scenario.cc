@@ -255,6 +255,12 @@ bool StatusFlowing(Progress& progress) {
 }
 
 // `summary_out`, when given, receives the run's summary (null if it could not be scored).
+// A scene's private domain: the flag or PIVOT_DOMAIN when given (tests), else one from the pid.
+int SceneDomain(const CliContext& context) {
+  const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
+  return explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain) : 100 + static_cast<int>(getpid() % 100);
+}
+
 int RunScenario(CliContext& context, const std::string& file, const std::string& out_dir,
                 bool plots, bool console, std::uint64_t seed, nlohmann::json* summary_out = nullptr) {
   pivot::scenario::ScenarioSpec spec;
@@ -270,10 +276,7 @@ int RunScenario(CliContext& context, const std::string& file, const std::string&
     std::fprintf(stderr, "cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
     return 2;
   }
-  // A private domain: the flag or PIVOT_DOMAIN when given (tests), else one from the pid.
-  const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
-  const int domain = explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain)
-                                     : 100 + static_cast<int>(getpid() % 100);
+  const int domain = SceneDomain(context);
   MeshPlace mesh;
   mesh.domain = domain;
   mesh.profile = context.common.profile;
@@ -657,9 +660,7 @@ nlohmann::json SeedRow(std::uint64_t seed, int exit_code, const std::string& dir
 std::vector<nlohmann::json> RunSeedsInParallel(CliContext& context, const std::string& file,
                                                const std::string& out_dir, bool plots, std::uint64_t first,
                                                std::uint64_t last, int jobs) {
-  const bool explicit_domain = context.common.domain.has_value() || std::getenv("PIVOT_DOMAIN");
-  const int base = explicit_domain ? pivot::mesh::ResolveDomain(context.common.domain)
-                                   : 100 + static_cast<int>(getpid() % 100);
+  const int base = SceneDomain(context);
   std::error_code ec;
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
   struct Slot {
