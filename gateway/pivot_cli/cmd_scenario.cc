@@ -661,8 +661,8 @@ std::vector<nlohmann::json> RunSeedsInParallel(CliContext& context, const std::s
                                                const std::string& out_dir, bool plots, std::uint64_t first,
                                                std::uint64_t last, int jobs) {
   const int base = SceneDomain(context);
+  const std::string exe = (fs::path(pivot::launch::ExecutableDir()) / "pivot").string();
   std::error_code ec;
-  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
   struct Slot {
     ChildProcess child;
     std::uint64_t seed = 0;
@@ -703,10 +703,12 @@ std::vector<nlohmann::json> RunSeedsInParallel(CliContext& context, const std::s
       s.seed = next++;
       s.dir = (fs::path(out_dir) / ("seed-" + std::to_string(s.seed))).string();
       fs::create_directories(s.dir, ec);
-      const int domain = base + static_cast<int>(k);
-      std::vector<std::string> argv = {exe, "--domain", std::to_string(domain), "--log-level", context.common.log_level};
-      if (!context.common.profile.empty()) argv.insert(argv.end(), {"--profile", context.common.profile});
-      if (!context.common.robot.empty()) argv.insert(argv.end(), {"--robot", context.common.robot});
+      MeshPlace mesh;  // the robot name, if any, the child resolves as this process would
+      mesh.domain = base + static_cast<int>(k);
+      mesh.robot = context.common.robot;
+      mesh.profile = context.common.profile;
+      std::vector<std::string> argv = {exe, "--log-level", context.common.log_level};
+      AddMeshArgs(mesh, &argv);
       argv.insert(argv.end(), {"scenario", file, "--out", s.dir, "--seed", std::to_string(s.seed)});
       if (!plots) argv.push_back("--no-plots");
       const std::string log = (fs::path(s.dir) / "scenario.log").string();
@@ -716,8 +718,8 @@ std::vector<nlohmann::json> RunSeedsInParallel(CliContext& context, const std::s
         rows[s.seed] = SeedRow(s.seed, 2, s.dir, nullptr);
         continue;
       }
-      std::printf("seed %llu: started on domain %d, output %s\n", static_cast<unsigned long long>(s.seed), domain,
-                  log.c_str());
+      std::printf("seed %llu: started on domain %d, output %s\n", static_cast<unsigned long long>(s.seed),
+                  mesh.domain, log.c_str());
       std::fflush(stdout);
     }
     for (Slot& s : slots)
