@@ -80,13 +80,30 @@ std::string CurrentScope() {
   return "";
 }
 
+std::string MakeFreshDir(const std::string& prefix) {
+  std::string pattern = "/tmp/" + prefix + "_XXXXXX";
+  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
+  return pattern;
+}
+
 }  // namespace
 
 std::string MakeTempDir(const std::string& prefix) {
-  std::string pattern = "/tmp/" + prefix + "_XXXXXX";
-  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
-  Janitor().Add(CurrentScope(), pattern);
-  return pattern;
+  std::string dir = MakeFreshDir(prefix);
+  Janitor().Add(CurrentScope(), dir);
+  return dir;
+}
+
+ScopedTempDir::ScopedTempDir(const std::string& prefix) : path_(MakeFreshDir(prefix)) {}
+
+ScopedTempDir::~ScopedTempDir() {
+  if (keep_ || std::getenv("PIVOT_KEEP_TEST_DIRS") != nullptr) {
+    std::cerr << "kept " << path_ << "\n";
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+  if (ec) std::cerr << "could not remove " << path_ << ": " << ec.message() << "\n";
 }
 
 }  // namespace pivot::testing

@@ -107,10 +107,12 @@ class StateListener {
 
 void BM_GoalAcceptLatency(benchmark::State& state) {
   constexpr int kDomain = 69;
-  const std::string log = pivot::testing::MakeTempDir("bench_opgw") + "/operator_gateway.log";
+  pivot::testing::ScopedTempDir dir("bench_opgw");
+  const std::string log = dir.path() + "/operator_gateway.log";
   pivot::testing::Subprocess gw({"operator_gateway", "--domain", std::to_string(kDomain)}, {}, log);
   StateListener listener(kDomain);
   if (!listener.WaitMatched()) {
+    dir.Keep();
     state.SkipWithError("operator_gateway did not match (see its log)");
     return;
   }

@@ -100,8 +100,10 @@ std::vector<double> MeasureInChild(int domain, const std::string& profile) {
 }
 
 std::string Pki() {
+  // Static: one PKI for every case, removed when the program exits.
+  static pivot::testing::ScopedTempDir root("bench_secure_pki");
   static const std::string dir = [] {
-    const std::string d = pivot::testing::MakeTempDir("bench_secure_pki") + "/pki";
+    const std::string d = root.path() + "/pki";
     const auto r = pivot::testing::RunCommand({"sh", pivot::testing::SourceDir() + "/deploy/security/make_pki.sh", d},
                                               {}, std::chrono::seconds(60));
     return r.exit_code == 0 ? d : std::string();
@@ -121,7 +123,8 @@ void BM_GoalAcceptLatency(benchmark::State& state) {
     gateway_profile = Pki() + "/profiles/gateway.xml";
     client_profile = Pki() + "/profiles/operator.xml";
   }
-  const std::string log = pivot::testing::MakeTempDir("bench_secure_goal") + "/operator_gateway.log";
+  pivot::testing::ScopedTempDir log_dir("bench_secure_goal");
+  const std::string log = log_dir.path() + "/operator_gateway.log";
   std::vector<std::pair<std::string, std::string>> env;
   if (secure) env.emplace_back("PIVOT_PROFILE", gateway_profile);
   pivot::testing::Subprocess gw({"operator_gateway", "--domain", std::to_string(domain)}, env, log);
@@ -133,6 +136,7 @@ void BM_GoalAcceptLatency(benchmark::State& state) {
     state.SetIterationTime(lat.empty() ? 1.0 : total / static_cast<double>(lat.size()));
   }
   if (lat.empty()) {
+    log_dir.Keep();
     state.SkipWithError(("no answer from operator_gateway (log " + log + ")").c_str());
     return;
   }

@@ -20,6 +20,22 @@ std::string SourceDir();
 /// a test: when its suite, or the whole program, passes); kept and named on stdout when it fails,
 /// or always with PIVOT_KEEP_TEST_DIRS set. Only in a gtest program: elsewhere nobody removes it.
 std::string MakeTempDir(const std::string& prefix);
+/// The same directory for a program without gtest (a benchmark): removed when this object is
+/// destroyed unless Keep() was called (say, because an error message names a log in it) or
+/// PIVOT_KEEP_TEST_DIRS is set; a kept directory is named on stderr.
+class ScopedTempDir {
+ public:
+  explicit ScopedTempDir(const std::string& prefix);
+  ~ScopedTempDir();
+  ScopedTempDir(const ScopedTempDir&) = delete;
+  ScopedTempDir& operator=(const ScopedTempDir&) = delete;
+  const std::string& path() const { return path_; }
+  void Keep() { keep_ = true; }
+
+ private:
+  std::string path_;
+  bool keep_ = false;
+};
 /// The whole content of a file ("" if it cannot be read).
 std::string ReadFile(const std::string& path);
 
