@@ -100,6 +100,11 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.load_error_fault must be >= 0 (0 = off); ";
   if (!(std::isfinite(load_error_fault_time) && load_error_fault_time > 0.0))
     err << "ControllerOptions.load_error_fault_time must be > 0; ";
+  if (!(std::isfinite(touchdown_load_fraction) && touchdown_load_fraction >= 0.0 &&
+        touchdown_load_fraction < 1.0))
+    err << "ControllerOptions.touchdown_load_fraction must be in [0, 1) (0 = off); ";
+  if (!(std::isfinite(touchdown_fault_time) && touchdown_fault_time > 0.0))
+    err << "ControllerOptions.touchdown_fault_time must be > 0; ";
   if (!(std::isfinite(load_ramp_duration) && load_ramp_duration >= 0.0))
     err << "ControllerOptions.load_ramp_duration must be >= 0 (0 = off); ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
@@ -301,7 +306,7 @@ void PivotController::Reset() {
   step_segment_ = auto_step_after_ = -1;
   step_rest_pending_ = false;
   steps_done_ = 0;
-  settled_ = force_low_ = balance_bad_ = load_bad_ = 0.0;
+  settled_ = force_low_ = balance_bad_ = load_bad_ = touchdown_ = 0.0;
   rest_time_ = rest_wait_ = rest_load_ = 0.0;
   vertical_offset_ = 0.0;
   left_trim_ = 0.0;
@@ -523,7 +528,7 @@ bool PivotController::StartStep(double forward, double lateral, double turn) {
     return false;
   }
   phase_ = Phase::kStep;
-  load_bad_ = 0.0;
+  load_bad_ = touchdown_ = 0.0;
   t_phase_ = 0.0;
   return true;
 }
@@ -658,7 +663,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           phase_ = Phase::kManipulate;
           t_phase_ = 0.0;
           seq_t_ = 0.0;
-          force_low_ = load_bad_ = 0.0;
+          force_low_ = load_bad_ = touchdown_ = 0.0;
         } else if (t_phase_ > o.grasp_timeout) {
           Fault("grasp: forces did not settle to f_xd within grasp_timeout", out);
         }
@@ -755,8 +760,21 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
                         ? load_bad_ + dt
                         : 0.0;
         if (load_bad_ > o.load_error_fault_time) {
-          Fault("manipulation: the hands' vertical load is more than load_error_fault box weights "
-                "off the plan's (the box is caught or out of the grasp)",
+          // At most 95 characters: ControlStatus.message is a string<96>.
+          Fault("manipulation: the hands' vertical load is far off the plan's (box caught or out of "
+                "the grasp)",
+                out);
+          break;
+        }
+        const int now = trajectory_.SegmentIndexAt(seq_t_);
+        touchdown_ = o.touchdown_load_fraction > 0.0 && now >= 0 &&
+                             segs[static_cast<std::size_t>(now)].step.type == StepType::kRotate &&
+                             vertical_load_desired > 0.0 &&
+                             vertical_load < o.touchdown_load_fraction * vertical_load_desired
+                         ? touchdown_ + dt
+                         : 0.0;
+        if (touchdown_ > o.touchdown_fault_time) {
+          Fault("manipulation: the box touched the floor mid-rotation (the hands' lift fell away)",
                 out);
           break;
         }

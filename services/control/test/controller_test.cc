@@ -37,6 +37,7 @@ struct RunStats {
   Eigen::Vector3d rf0, lf0, rf1, lf1;
   bool joints_in_limits = true;
   double t_last_step = -1.0, t_release = -1.0;  // [s] last tick in kStep, first in kRelease
+  double t_final = 0.0;                          // [s] the last tick run
   std::string release_message;
   std::string final_message;
   double max_load_desired = 0.0;  // [N] over the manipulation
@@ -61,6 +62,7 @@ struct Scene {
   // balance_lateral_on_reference_com).
   double base_sway_m = 0.0;
   bool balance_lateral_on_reference_com = true;
+  bool touchdown_check = false;  // ControllerOptions::touchdown_load_fraction left on (see below)
 };
 
 RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true,
@@ -75,6 +77,9 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
   // Bullet closed-loop test (services/control_loop) runs them.
   o.vertical_load_gain = 0.0;
   o.balance_feedforward = false;
+  // For the same reason the hands' prescribed load is not what a rotation on the vertex needs:
+  // the touchdown check is off unless the scene tests it.
+  if (!scene.touchdown_check) o.touchdown_load_fraction = 0.0;
   o.balance_lateral_on_reference_com = scene.balance_lateral_on_reference_com;
   PivotController c(m, o);
   const BoxGeometry& box = scene.box;
@@ -155,6 +160,7 @@ RunStats RunPaperScene(double box_x, double hand_load, bool explicit_step = true
       r.min_com_margin_step = std::min(r.min_com_margin_step, out.com_margin);
     }
     r.max_abs_waist_offset_x = std::max(r.max_abs_waist_offset_x, std::abs(out.waist_offset.x()));
+    r.t_final = i * 0.005;
     if (out.phase == Phase::kDone || out.phase == Phase::kFault) break;
   }
   if (manip_n > 0) r.mean_manip_force /= manip_n;
@@ -397,6 +403,25 @@ TEST(PivotController, FaultsWhenTheHandsLoadIsFarOffThePlan) {
   EXPECT_NE(r.final_message.find("vertical load"), std::string::npos) << r.final_message;
   EXPECT_GE(r.grasp_done_t, 0.0);
   EXPECT_EQ(r.steps_done, 0);
+}
+
+TEST(PivotController, FaultsWhenTheBoxTouchesDownMidRotation) {
+  // 5 N in each hand: 10 N of lift where the rotation on near_right needs about the box's weight
+  // (29.4 N), below touchdown_load_fraction (0.5) of it, as when a corner of the box caught on
+  // the floor carries it. The inclines blend their load in and out, so the first rotation is
+  // where it faults: after the first incline (1 s) and within touchdown_fault_time of that.
+  Scene scene;
+  scene.touchdown_check = true;
+  const RunStats r = RunPaperScene(0.38, 5.0, true, 6000, scene);
+  ASSERT_EQ(r.final_phase, Phase::kFault);
+  EXPECT_NE(r.final_message.find("mid-rotation"), std::string::npos) << r.final_message;
+  EXPECT_EQ(r.steps_done, 0);
+  // Grasp ~1.5-2.5 s, first incline 1 s, then the rotation: the fault comes early in it.
+  EXPECT_GT(r.t_final, r.grasp_done_t + 1.0);
+  EXPECT_LT(r.t_final, r.grasp_done_t + 1.3);
+  // 10 N in each hand (20 N, above the fraction) runs Table 2 and the step to the end.
+  const RunStats held = RunPaperScene(0.38, 10.0, true, 6000, scene);
+  EXPECT_EQ(held.final_phase, Phase::kDone) << held.final_message;
 }
 
 TEST(PivotController, StepsOnItsOwnWhenTheBoxMovedMoreThanD) {

@@ -148,6 +148,18 @@ struct ControllerOptions {
   // the hands' measurement while the released box toppled.
   double load_error_fault = 2.0;       // [box weights]; 0 = off
   double load_error_fault_time = 0.15; // [s]
+  // A box caught on the floor mid-rotation. While it rotates on its vertex the hands carry
+  // about its weight (DesiredVerticalLoad); a corner that touches down takes that load off them,
+  // and, with the rotation going on, the pads then turn on the box. Measured 25 Dec on
+  // goal-lateral, noise seeds 1-10: the hands' 20-sample mean lift stayed at 25-29 N (3 kg box)
+  // through every rotation but two, where it fell to 2 and -6 N; in the first the pads turned
+  // 0.33 rad on the box (about the line between them) within the next second, the goal
+  // SUCCEEDED on the hands' measurement and the box, carried on tilted 19 deg, toppled when
+  // released; in the second a balance fault followed 5 s later. So a lift below
+  // touchdown_load_fraction of the plan's for touchdown_fault_time in a rotation is a fault (safe
+  // hold; the gateway reports the goal ABORTED with this reason). 0 = off.
+  double touchdown_load_fraction = 0.5;
+  double touchdown_fault_time = 0.05;  // [s]
   double balance_fault_time = 0.2;     // p_s outside the support polygon this long: fault [s]
   double release_duration = 1.0;       // [s]
   // Rest check before release. Pads are compliant and the box can lag behind (or turn in) the
@@ -347,6 +359,7 @@ class PivotController {
   const ControllerOptions& options() const { return options_; }
 
  private:
+  // why: a static string of at most 95 characters (ControlStatus.message is a string<96>).
   void Fault(const char* why, ControllerOutputs* out);
   void BoxGrasps(const pivot_geometry::BoxPose3& box, double press_right, double press_left);
   // Desired upward hand load on the box at sequence time t (see ControllerOptions::box_mass).
@@ -434,7 +447,7 @@ class PivotController {
   bool step_rest_pending_ = false;  // step_segment_ has another pair to walk
   int auto_step_after_ = -1;  // segment after which an automatic step ran
   int steps_done_ = 0;
-  double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0, load_bad_ = 0.0;
+  double settled_ = 0.0, force_low_ = 0.0, balance_bad_ = 0.0, load_bad_ = 0.0, touchdown_ = 0.0;
   double rest_time_ = 0.0, rest_wait_ = 0.0;  // rest check at the end of the sequence
   double rest_load_ = 0.0;                     // low-passed vertical hand load [N]
   WholeBodyTargets targets_;
