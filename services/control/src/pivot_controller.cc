@@ -105,6 +105,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
     err << "ControllerOptions.touchdown_load_fraction must be in [0, 1) (0 = off); ";
   if (!(std::isfinite(touchdown_fault_time) && touchdown_fault_time > 0.0))
     err << "ControllerOptions.touchdown_fault_time must be > 0; ";
+  if (!(std::isfinite(step_waist_orientation_scale) && step_waist_orientation_scale >= 0.0))
+    err << "ControllerOptions.step_waist_orientation_scale must be finite and >= 0; ";
   if (!(std::isfinite(load_ramp_duration) && load_ramp_duration >= 0.0))
     err << "ControllerOptions.load_ramp_duration must be >= 0 (0 = off); ";
   if (!(std::isfinite(left_press_depth) && std::abs(left_press_depth) < 0.05))
@@ -874,6 +876,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
       Fault("balance: static balancing point outside the support polygon", out);
 
     if (phase_ != Phase::kFault) {
+      targets_.waist_orientation_scale =
+          phase_ == Phase::kStep ? o.step_waist_orientation_scale : 1.0;
       const WholeBodyIkSummary s = ik_.Step(targets_);
       if (!s.ok) {
         Fault("whole-body IK: non-finite targets or solve", out);

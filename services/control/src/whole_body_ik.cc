@@ -123,8 +123,9 @@ bool WholeBodyIk::Iterate(const WholeBodyTargets& t, const Eigen::Vector2d& com_
     H_.noalias() += o.waist_height_weight * Jz.transpose() * Jz;
     g_.noalias() += o.waist_height_weight * Jz.transpose() * (t.waist_height - x.translation().z());
     const auto Ja = J_.bottomRows<3>();
-    H_.noalias() += o.waist_orientation_weight * Ja.transpose() * Ja;
-    g_.noalias() += o.waist_orientation_weight * Ja.transpose() * RotationError(upright, x.linear());
+    const double w = o.waist_orientation_weight * t.waist_orientation_scale;
+    H_.noalias() += w * Ja.transpose() * Ja;
+    g_.noalias() += w * Ja.transpose() * RotationError(upright, x.linear());
   }
   {
     robot_model::FrameJacobian(model_, data_, f_chest_, &J_);
@@ -203,7 +204,8 @@ WholeBodyIkSummary WholeBodyIk::Step(const WholeBodyTargets& t) {
   WholeBodyIkSummary s;
   if (!Finite(t.right_hand) || !Finite(t.left_hand) || !Finite(t.right_foot) ||
       !Finite(t.left_foot) || !t.com_reference.allFinite() || !std::isfinite(t.waist_height) ||
-      !std::isfinite(t.heading)) {
+      !std::isfinite(t.heading) ||
+      !(std::isfinite(t.waist_orientation_scale) && t.waist_orientation_scale >= 0.0)) {
     s.ok = false;
     return s;
   }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "pivot/control/momentum_stepper.h"
+#include "pivot/control/pivot_controller.h"
 #include "pivot/control/support_polygon.h"
 #include "pivot/control/whole_body_ik.h"
 #include "pivot/pivot_geometry/pivot_motion.h"
@@ -78,6 +79,46 @@ TEST(WholeBodyIk, TracksAMovingGraspTargetWithFeetFixed) {
   }
 }
 
+// Holding the box while the CoM shifts onto one sole (a step's weight shift): the weak waist
+// orientation weight lets the torso roll for the arms' sake; the controller's stepping scale
+// (ControllerOptions::step_waist_orientation_scale) keeps it nearer upright.
+double MaxWaistTiltDuringAShift(double waist_orientation_scale) {
+  const auto& m = testing::TheModel();
+  WholeBodyIk ik(m, WholeBodyIkOptions());
+  ik.Reset(StandingConfiguration(m, Model::HalfSitting()));
+  WholeBodyTargets t = testing::GraspTargets(ik, 0.38);
+  const Eigen::Isometry3d r0 = ik.FramePose(ik.right_hand_frame());
+  const Eigen::Isometry3d l0 = ik.FramePose(ik.left_hand_frame());
+  const Eigen::Isometry3d r1 = t.right_hand, l1 = t.left_hand;
+  for (int i = 0; i < 500; ++i) {
+    const double u = pivot_geometry::MinJerk(i * 0.005 / 2.0);
+    t.right_hand.translation() = (1 - u) * r0.translation() + u * r1.translation();
+    t.left_hand.translation() = (1 - u) * l0.translation() + u * l1.translation();
+    t.right_hand.linear() = Eigen::Quaterniond(r0.linear()).slerp(u, Eigen::Quaterniond(r1.linear())).toRotationMatrix();
+    t.left_hand.linear() = Eigen::Quaterniond(l0.linear()).slerp(u, Eigen::Quaterniond(l1.linear())).toRotationMatrix();
+    EXPECT_TRUE(ik.Step(t).ok);
+  }
+  t.waist_orientation_scale = waist_orientation_scale;
+  const Eigen::Vector2d c0 = t.com_reference;
+  double max_tilt = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    t.com_reference = c0 + Eigen::Vector2d(0.0, 0.07) * pivot_geometry::MinJerk(i * 0.005 / 1.6);
+    EXPECT_TRUE(ik.Step(t).ok);
+    const double up = ik.FramePose(ik.waist_frame()).linear()(2, 2);
+    max_tilt = std::max(max_tilt, std::acos(std::min(1.0, up)));
+  }
+  return max_tilt;
+}
+
+TEST(WholeBodyIk, AFirmerWaistOrientationKeepsTheTorsoUprightWhileTheCoMShifts) {
+  const double loose = MaxWaistTiltDuringAShift(1.0);
+  const double scale = ControllerOptions().step_waist_orientation_scale;
+  const double firm = MaxWaistTiltDuringAShift(scale);
+  std::printf("waist tilt during a 7 cm CoM shift, hands on the box: scale 1 %.2f deg, %.0f %.2f deg\n",
+              loose * 180.0 / M_PI, scale, firm * 180.0 / M_PI);
+  EXPECT_LT(firm, 0.7 * loose);
+}
+
 TEST(WholeBodyIk, RejectsNonFiniteTargetsAndBadOptions) {
   const auto& m = testing::TheModel();
   WholeBodyIk ik(m, WholeBodyIkOptions());
@@ -85,6 +126,10 @@ TEST(WholeBodyIk, RejectsNonFiniteTargetsAndBadOptions) {
   const auto q0 = ik.q();
   t.right_hand.translation().x() = std::nan("");
   EXPECT_FALSE(ik.Step(t).ok);
+  EXPECT_EQ(ik.q(), q0);
+  WholeBodyTargets u = testing::GraspTargets(ik, 0.38);
+  u.waist_orientation_scale = -1.0;
+  EXPECT_FALSE(ik.Step(u).ok);
   EXPECT_EQ(ik.q(), q0);
   WholeBodyIkOptions o;
   o.momentum_gain = 1000.0;  // k dt > 1

@@ -77,6 +77,8 @@ struct WholeBodyTargets {
   Eigen::Vector2d com_reference = Eigen::Vector2d::Zero();       // p~_g (x, y)
   double waist_height = 0.649;  // waist origin z
   double heading = 0.0;         // yaw of waist and chest [rad]; both kept upright
+  // This step's multiple of WholeBodyIkOptions::waist_orientation_weight (finite, >= 0).
+  double waist_orientation_scale = 1.0;
 };
 
 struct WholeBodyIkSummary {
