@@ -19,6 +19,18 @@ namespace {
 using robot_model::Model;
 using robot_model::StandingConfiguration;
 
+// Hand targets the fraction u of the way from (r0, l0) to (r1, l1): positions straight, orientations
+// by slerp.
+void BlendHands(const Eigen::Isometry3d& r0, const Eigen::Isometry3d& l0, const Eigen::Isometry3d& r1,
+                const Eigen::Isometry3d& l1, double u, WholeBodyTargets* t) {
+  t->right_hand.translation() = (1 - u) * r0.translation() + u * r1.translation();
+  t->left_hand.translation() = (1 - u) * l0.translation() + u * l1.translation();
+  t->right_hand.linear() =
+      Eigen::Quaterniond(r0.linear()).slerp(u, Eigen::Quaterniond(r1.linear())).toRotationMatrix();
+  t->left_hand.linear() =
+      Eigen::Quaterniond(l0.linear()).slerp(u, Eigen::Quaterniond(l1.linear())).toRotationMatrix();
+}
+
 TEST(WholeBodyIk, TracksAMovingGraspTargetWithFeetFixed) {
   const auto& m = testing::TheModel();
   WholeBodyIk ik(m, WholeBodyIkOptions());
@@ -34,10 +46,7 @@ TEST(WholeBodyIk, TracksAMovingGraspTargetWithFeetFixed) {
   // 15 deg about a vertical through the near-right vertex in 3 s, like Table 2 step 2.
   for (int i = 0; i < 600; ++i) {
     const double u = pivot_geometry::MinJerk(i * 0.005 / 2.0);
-    t.right_hand.translation() = (1 - u) * r0.translation() + u * r1.translation();
-    t.left_hand.translation() = (1 - u) * l0.translation() + u * l1.translation();
-    t.right_hand.linear() = Eigen::Quaterniond(r0.linear()).slerp(u, Eigen::Quaterniond(r1.linear())).toRotationMatrix();
-    t.left_hand.linear() = Eigen::Quaterniond(l0.linear()).slerp(u, Eigen::Quaterniond(l1.linear())).toRotationMatrix();
+    BlendHands(r0, l0, r1, l1, u, &t);
     s = ik.Step(t);
     ASSERT_TRUE(s.ok);
     max_foot = std::max(max_foot, s.foot_position_error);
@@ -92,10 +101,7 @@ double MaxWaistTiltDuringAShift(double waist_orientation_scale) {
   const Eigen::Isometry3d r1 = t.right_hand, l1 = t.left_hand;
   for (int i = 0; i < 500; ++i) {
     const double u = pivot_geometry::MinJerk(i * 0.005 / 2.0);
-    t.right_hand.translation() = (1 - u) * r0.translation() + u * r1.translation();
-    t.left_hand.translation() = (1 - u) * l0.translation() + u * l1.translation();
-    t.right_hand.linear() = Eigen::Quaterniond(r0.linear()).slerp(u, Eigen::Quaterniond(r1.linear())).toRotationMatrix();
-    t.left_hand.linear() = Eigen::Quaterniond(l0.linear()).slerp(u, Eigen::Quaterniond(l1.linear())).toRotationMatrix();
+    BlendHands(r0, l0, r1, l1, u, &t);
     EXPECT_TRUE(ik.Step(t).ok);
   }
   t.waist_orientation_scale = waist_orientation_scale;
