@@ -12,6 +12,7 @@ add_library(pivot_control
   src/support_polygon.cc
   src/static_balance.cc
   src/whole_body_ik.cc
+  src/arm_reach.cc
   src/momentum_stepper.cc
   src/pivot_controller.cc)
 target_include_directories(pivot_control PUBLIC
@@ -28,6 +29,9 @@ pivot_test(control_balance_test
 pivot_test(control_wbik_stepper_test
   SOURCES test/wbik_stepper_test.cc
   LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)
+pivot_test(control_arm_reach_test
+  SOURCES test/arm_reach_test.cc
+  LIBS pivot_control LABELS control TIMEOUT 60)
 pivot_test(control_controller_test
   SOURCES test/controller_test.cc
   LIBS pivot_control pivot_allocation_counter LABELS control TIMEOUT 60)

@@ -1,7 +1,8 @@
 // Cost of one PivotController::Update (the whole 5 ms control step: FK of the measurement, forces,
 // p_s, state machine, impedance, balance, stepping, one whole-body IK iteration), over complete
 // paper scenes (Table 2 + a 50 mm step pair) on the kinematic plant of the tests. Reports p50 /
-// p99 / max of the per-call wall time as counters (budget DESIGN §10: <= 200 us p99).
+// p99 / max of the per-call wall time as counters (budget DESIGN §10: <= 200 us p99). Also one
+// whole-body IK step and one ArmReachEvaluator pass over the Table 2 cycle.
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "../test/test_common.h"
+#include "pivot/control/arm_reach.h"
 #include "pivot/control/pivot_controller.h"
 
 namespace pivot::control {
@@ -76,6 +78,18 @@ void BM_WholeBodyIkStep(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ik.Step(t).com_error);
 }
 BENCHMARK(BM_WholeBodyIkStep)->Unit(benchmark::kMicrosecond);
+
+// ArmReachEvaluator on the Table 2 cycle (two primitives, 10 s of plan) from the paper's
+// stance: the operator gateway's check before each cycle; a stance search is 1 + 5 of these.
+void BM_ArmReachTable2(benchmark::State& state) {
+  ArmReachEvaluator eval(testing::TheModel(), ArmReachOptions());
+  const pivot_geometry::BoxGeometry box(0.2, 0.35, 1.2);
+  const std::vector<pivot_geometry::PivotStep> steps = pivot_geometry::PaperTable2Sequence();
+  double worst = 0.0;
+  for (auto _ : state) worst = eval.Evaluate(box, pivot_geometry::FloorPose{0.38, 0.0, 0.0}, steps).worst();
+  state.counters["worst_normal_error_rad"] = worst;
+}
+BENCHMARK(BM_ArmReachTable2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pivot::control

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "pivot/control/arm_reach.h"
 #include "pivot/control/pivot_controller.h"
 #include "pivot/robot_model/model.h"
 
@@ -23,12 +24,9 @@ inline WholeBodyTargets GraspTargets(const WholeBodyIk& ik, double box_x, double
   WholeBodyTargets t;
   t.right_foot = ik.FramePose(ik.right_foot_frame());
   t.left_foot = ik.FramePose(ik.left_foot_frame());
-  Eigen::Matrix3d rr, rl;
-  rr << 0, 1, 0, 0, 0, 1, 1, 0, 0;
-  rl << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-  t.right_hand.linear() = rr;
+  t.right_hand.linear() = GraspPadRotation(true);
   t.right_hand.translation() = Eigen::Vector3d(box_x, -0.175, height);
-  t.left_hand.linear() = rl;
+  t.left_hand.linear() = GraspPadRotation(false);
   t.left_hand.translation() = Eigen::Vector3d(box_x, 0.175, height);
   t.com_reference = 0.5 * (t.right_foot.translation() + t.left_foot.translation()).head<2>();
   t.waist_height = ik.FramePose(ik.waist_frame()).translation().z();
