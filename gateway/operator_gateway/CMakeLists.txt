@@ -6,7 +6,7 @@ add_library(pivot_operator STATIC
   src/plan_cycle.cc
   src/executive.cc)
 target_include_directories(pivot_operator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pivot_operator PUBLIC pivot_pivot_geometry pivot_control_phase Eigen3::Eigen)
+target_link_libraries(pivot_operator PUBLIC pivot_pivot_geometry pivot_control pivot_control_phase Eigen3::Eigen)
 pivot_strict(pivot_operator)
 
 # DDS adapters (ControlStatus / PlanResult / GoalState <-> the core's structs), shared by the

@@ -35,26 +35,32 @@ bool ExecutiveOptions::IsValid(std::string* why) const {
   if (!(off_axis_yaw_rad >= 0.0)) return fail("off_axis_yaw_rad must be >= 0");
   if (!(success_fraction > 0.0 && success_fraction <= 1.0))
     return fail("success_fraction must be in (0, 1] (is " + std::to_string(success_fraction) + ")");
+  // Each bound: finite and > 0, or >= 0 where zero is allowed.
   const struct {
     const char* name;
     double v;
-  } positive[] = {{"goal_time_limit_s", goal_time_limit_s},
-                  {"status_silence_sim_s", status_silence_sim_s},
-                  {"status_silence_wall_s", status_silence_wall_s},
-                  {"robot_silence_wall_s", robot_silence_wall_s},
-                  {"robot_discovery_wall_s", robot_discovery_wall_s},
-                  {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s},
-                  {"first_answer_timeout_wall_s", first_answer_timeout_wall_s},
-                  {"reset_timeout_wall_s", reset_timeout_wall_s},
-                  {"min_base_height_m", min_base_height_m},
-                  {"max_base_tilt_rad", max_base_tilt_rad},
-                  {"executing_period_s", executing_period_s}};
-  for (const auto& f : positive) {
-    if (!std::isfinite(f.v) || f.v <= 0.0) return fail(std::string(f.name) + " must be finite and > 0");
+    bool zero_ok;
+  } bounded[] = {{"goal_time_limit_s", goal_time_limit_s, false},
+                 {"status_silence_sim_s", status_silence_sim_s, false},
+                 {"status_silence_wall_s", status_silence_wall_s, false},
+                 {"robot_silence_wall_s", robot_silence_wall_s, false},
+                 {"robot_discovery_wall_s", robot_discovery_wall_s, false},
+                 {"plan_answer_timeout_wall_s", plan_answer_timeout_wall_s, false},
+                 {"first_answer_timeout_wall_s", first_answer_timeout_wall_s, false},
+                 {"reset_timeout_wall_s", reset_timeout_wall_s, false},
+                 {"min_base_height_m", min_base_height_m, false},
+                 {"max_base_tilt_rad", max_base_tilt_rad, false},
+                 {"executing_period_s", executing_period_s, false},
+                 {"plan_start_delay_s", plan_start_delay_s, true},
+                 {"reach_threshold_rad", reach_threshold_rad, true},
+                 {"reach_min_gain_rad", reach_min_gain_rad, true},
+                 {"reach_turn_rad", reach_turn_rad, true},
+                 {"reach_start_delay_s", reach_start_delay_s, true}};
+  for (const auto& f : bounded) {
+    if (!std::isfinite(f.v) || f.v < 0.0 || (!f.zero_ok && f.v == 0.0))
+      return fail(std::string(f.name) + (f.zero_ok ? " must be finite and >= 0" : " must be finite and > 0"));
   }
   if (executing_period_s > 0.5) return fail("executing_period_s must be <= 0.5 (>= 2 Hz updates)");
-  if (!std::isfinite(plan_start_delay_s) || plan_start_delay_s < 0.0)
-    return fail("plan_start_delay_s must be finite and >= 0");
   if (max_cycles < 1) return fail("max_cycles must be >= 1");
   if (why) why->clear();
   return true;
@@ -67,6 +73,53 @@ Executive::Executive(GatewayModel model, ExecutiveOptions options, pg::FloorPose
   if (!options_.IsValid(&why)) throw std::invalid_argument("executive options: " + why);
   if (!std::isfinite(box_.x) || !std::isfinite(box_.y) || !std::isfinite(box_.yaw))
     throw std::invalid_argument("initial box pose has a non-finite number");
+  if (options_.arm_reach) {
+    robot_ = std::make_unique<robot_model::Model>(robot_model::LoadModel(
+        options_.urdf_path.empty() ? robot_model::DefaultUrdfPath() : options_.urdf_path));
+    control::ArmReachOptions ro;
+    ro.grasp_height = model_.grasp_height;
+    reach_ = std::make_unique<control::ArmReachEvaluator>(*robot_, ro);
+  }
+}
+
+std::optional<Executive::ReachJob> Executive::TakeReachJob() {
+  if (state_ != State::kAwaitReach || job_taken_) return std::nullopt;
+  job_taken_ = true;
+  return job_;
+}
+
+Executive::ReachVerdict Executive::RunReachJob(const ReachJob& job) {
+  ReachVerdict v;
+  v.id = job.id;
+  if (!reach_ || job.items.empty()) return v;
+  const control::ArmReachResult here = reach_->Evaluate(model_.box, BoxInStance(job.box, job.robot), job.items);
+  if (!here.ok) {
+    v.note = "arm reach not evaluated: " + here.error;
+    return v;
+  }
+  v.note = Fmt("arm reach: pads %.3f / %.3f rad off their faces from the robot's stance", here.max_normal_error[0],
+               here.max_normal_error[1]);
+  if (here.worst() <= options_.reach_threshold_rad) return v;
+  double best_worst = here.worst() - options_.reach_min_gain_rad;
+  for (const Stance& s : ReachStances(job.box, job.robot, options_.reach_turn_rad)) {
+    const control::ArmReachResult r = reach_->Evaluate(model_.box, BoxInStance(job.box, s), job.items);
+    if (r.ok && r.worst() < best_worst) {
+      v.stance = s;
+      best_worst = r.worst();
+    }
+  }
+  if (v.stance) {
+    v.note += Fmt("; steps first to (%.3f, %.3f, %.3f)", v.stance->x, v.stance->y, v.stance->yaw) +
+              Fmt(": %.3f rad from there", best_worst);
+  } else {
+    v.note += "; no stance nearby does better";
+  }
+  return v;
+}
+
+void Executive::OnReachResult(const ReachVerdict& verdict, double wall_s, Actions* out) {
+  if (state_ != State::kAwaitReach || verdict.id != job_.id) return;  // canceled or preempted since
+  SendCycle(verdict.stance, verdict.note, wall_s, out);
 }
 
 Stance Executive::robot_stance() const {
@@ -255,9 +308,30 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
     Succeed(out);
     return;
   }
-  const int per_cycle =
+  // The cycle is made from the pose and stance of now, whenever it is sent.
+  pending_.plan = plan;
+  pending_.per_cycle =
       CyclePrimitives(plan, goal_start_yaw_, target.yaw, options_.cycle_primitives, options_.off_axis_yaw_rad);
-  cycle_ = MakeCycle(model_.box, plan, robot_stance(), po, per_cycle);
+  pending_.box = box_;
+  pending_.robot = robot_stance();
+  pending_.have_status = have_status_;
+  pending_.stamp = have_status_ ? status_.stamp : 0.0;
+  if (reach_) {
+    job_ = ReachJob{++reach_jobs_, box_, pending_.robot, CycleManipulation(plan, pending_.per_cycle)};
+    job_taken_ = false;
+    state_ = State::kAwaitReach;
+    state_wall_ = wall_s;
+    return;
+  }
+  SendCycle(std::nullopt, "", wall_s, out);
+}
+
+void Executive::SendCycle(const std::optional<Stance>& pre, std::string note, double wall_s, Actions* out) {
+  const pg::PlannerOptions po =
+      PlannerOptionsFor(options_.validation.planner, position_tolerance_, yaw_tolerance_);
+  const pg::Plan& plan = pending_.plan;
+  const int per_cycle = pending_.per_cycle;
+  cycle_ = MakeCycle(model_.box, plan, pending_.robot, po, per_cycle, false, pre ? &*pre : nullptr);
   // Items still to do: this cycle's (its steps re-derived) and the plan's beyond the cycle.
   std::uint32_t rest = 0;
   const std::size_t n = FirstCycleLength(plan.steps, per_cycle);
@@ -271,9 +345,11 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
   plan_id_ = goal_.goal_id.substr(0, 64 - suffix.size()) + suffix;
   PlanRequest req;
   req.plan_id = plan_id_;
-  req.box_pose = box_;
-  req.start_time = have_status_ ? status_.stamp + options_.plan_start_delay_s : 0.0;
-  if (have_status_ && options_.plan_start_grid_s > 0.0)
+  req.box_pose = pending_.box;
+  req.note = std::move(note);
+  req.start_time = pending_.have_status ? pending_.stamp + options_.plan_start_delay_s : 0.0;
+  if (pending_.have_status && pre) req.start_time += options_.reach_start_delay_s;
+  if (pending_.have_status && options_.plan_start_grid_s > 0.0)
     req.start_time = GridPointAtOrAfter(req.start_time, options_.plan_start_grid_s);
   plan_start_time_ = req.start_time;
   req.items = cycle_.items;
@@ -352,6 +428,8 @@ void Executive::OnStatus(const ControlSnapshot& s, double wall_s, Actions* out) 
         PlanCycle(wall_s, out);
         return;
       }
+      break;
+    case State::kAwaitReach:  // the cycle waits for its arm-reach verdict (OnReachResult)
       break;
     case State::kAwaitResult:
       // The controller runs only plans it accepted, so its status naming our plan is an answer
@@ -484,6 +562,7 @@ void Executive::OnWallTick(double wall_s, Actions* out) {
       break;
     case State::kRunning:
     case State::kAwaitGrid:
+    case State::kAwaitReach:
       if (const double silent = wall_s - std::max(status_wall_, state_wall_);
           silent > options_.status_silence_wall_s) {
         // Running: hold the controller; awaiting the next plan it is idle or done already.

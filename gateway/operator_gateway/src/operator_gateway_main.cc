@@ -33,6 +33,7 @@
 #include <condition_variable>
 #include <deque>
 #include <mutex>
+#include <thread>
 #include <variant>
 
 #include <pivot_idl/control.h>
@@ -74,13 +75,20 @@ struct EStopEvent {
   bool engaged = false;
   std::string reason;
 };
-using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer, EStopEvent>;
+// A planned cycle's arm-reach verdict, from the worker thread (Executive::RunReachJob).
+struct ReachDoneEvent {
+  og::Executive::ReachVerdict verdict;
+};
+using Event = std::variant<og::GoalRequest, CancelEvent, og::PlanAnswer, EStopEvent, ReachDoneEvent>;
 
 class OperatorGateway : public Service {
  public:
   OperatorGateway(og::GatewayModel model, og::ExecutiveOptions options, pg::FloorPose box)
       : grid_s_(options.plan_start_grid_s), executive_(std::move(model), std::move(options), box),
         t0_(Clock::now()) {}
+  ~OperatorGateway() override {
+    if (reach_thread_.joinable()) reach_thread_.join();  // Run's end joins it; this if Run threw
+  }
 
   void OnConfigure(ServiceContext& context) override {
     auto& node = context.node;
@@ -173,6 +181,9 @@ class OperatorGateway : public Service {
           executive_.OnCancel(c->goal_id, wall, &actions);
         } else if (auto* r = std::get_if<og::PlanAnswer>(&e)) {
           executive_.OnPlanResult(*r, wall, &actions);
+        } else if (auto* d = std::get_if<ReachDoneEvent>(&e)) {
+          reach_busy_ = false;
+          executive_.OnReachResult(d->verdict, wall, &actions);
         } else if (auto* x = std::get_if<EStopEvent>(&e)) {
           if (x->engaged) {
             spdlog::warn("e-stop engaged by '{}': {}", x->source, x->reason);
@@ -216,10 +227,12 @@ class OperatorGateway : public Service {
       }
       executive_.OnWallTick(Wall(), &actions);
       Publish(context, &actions);
+      StartReachJob();
       PublishBelief(false);
       context.loop.EndCycle();
       ReportUndecodable();
     }
+    if (reach_thread_.joinable()) reach_thread_.join();
     return 0;
   }
 
@@ -242,6 +255,18 @@ class OperatorGateway : public Service {
   }
 
   double Wall() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+
+  // A planned cycle's arm-reach job runs on its own thread (tens of milliseconds of IK), so
+  // goals, cancels and statuses are answered meanwhile; its verdict comes back through the
+  // inbox. One at a time (the evaluator is the executive's).
+  void StartReachJob() {
+    if (reach_busy_) return;
+    std::optional<og::Executive::ReachJob> job = executive_.TakeReachJob();
+    if (!job) return;
+    if (reach_thread_.joinable()) reach_thread_.join();  // its verdict is in: the thread is ending
+    reach_busy_ = true;
+    reach_thread_ = std::thread([this, j = std::move(*job)] { Push(ReachDoneEvent{executive_.RunReachJob(j)}); });
+  }
 
   void Push(Event e) {
     {
@@ -273,6 +298,7 @@ class OperatorGateway : public Service {
         const ctl::PivotPlan plan = og::ToIdl(p, executive_.model());
         spdlog::info("plan '{}': {} items from box ({:.3f}, {:.3f}, {:.3f}), start at t {:.3f}", p.plan_id,
                      p.items.size(), p.box_pose.x, p.box_pose.y, p.box_pose.yaw, p.start_time);
+        if (!p.note.empty()) spdlog::info("plan '{}': {}", p.plan_id, p.note);
         plan_writer_->Write(plan);
         ++*plans_;
       } catch (const std::exception& e) {
@@ -322,6 +348,8 @@ class OperatorGateway : public Service {
 
   double grid_s_;  // ExecutiveOptions::plan_start_grid_s
   og::Executive executive_;
+  std::thread reach_thread_;  // runs Executive::RunReachJob (executive thread starts and joins it)
+  bool reach_busy_ = false;   // a job is out: its verdict not back yet
   Clock::time_point t0_;
   Writer<api::GoalStatePubSubType>* state_writer_ = nullptr;
   Writer<ctl::PivotPlanPubSubType>* plan_writer_ = nullptr;
@@ -385,12 +413,18 @@ int main(int argc, char** argv) {
                  "for 'no robot' (10)");
   double max_rotate_deg = options.validation.planner.max_rotate_rad * 180.0 / M_PI;
   app.add_option("--max-rotate-deg", max_rotate_deg, "largest |beta| of one primitive, deg (paper: 15)");
+  bool no_arm_reach = false;
+  app.add_flag("--no-arm-reach", no_arm_reach,
+               "plan each cycle from where the robot stands, without the whole-body IK's reach check "
+               "(README, \"The closed loop\")");
+  app.add_option("--urdf", options.urdf_path, "robot model for the reach check (default: sim/models/hrp2.urdf)");
   int drop_data = 0;
   app.add_option("--test-drop-data", drop_data,
                  "fault injection for tests: register Fast DDS's test UDP transport dropping this percentage of "
                  "sent DATA as transport id pivot_test_lossy_udp (a --profile must use it; tests/faults)");
   CLI11_PARSE(app, argc, argv);
   options.validation.planner.max_rotate_rad = max_rotate_deg * M_PI / 180.0;
+  options.arm_reach = !no_arm_reach;
   try {
     model.box = pg::BoxGeometry(box_size[0], box_size[1], box_size[2]);
     const pg::FloorPose box{box_pose[0], box_pose[1], box_pose[2]};

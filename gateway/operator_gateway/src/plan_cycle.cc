@@ -78,8 +78,33 @@ std::size_t FirstCycleLength(const std::vector<pg::PivotStep>& items, int max_pr
   return i;
 }
 
+pg::FloorPose BoxInStance(const pg::FloorPose& box, const Stance& robot) {
+  const Eigen::Vector2d d = Rot(-robot.yaw, Eigen::Vector2d(box.x - robot.x, box.y - robot.y));
+  return pg::FloorPose{d.x(), d.y(), pg::WrapAngle(box.yaw - robot.yaw)};
+}
+
+std::vector<pg::PivotStep> CycleManipulation(const pg::Plan& plan, int max_primitives) {
+  std::vector<pg::PivotStep> out;
+  const std::size_t n = FirstCycleLength(plan.steps, max_primitives);
+  for (std::size_t i = 0; i < n; ++i)
+    if (plan.steps[i].type != pg::StepType::kStep) out.push_back(plan.steps[i]);
+  return out;
+}
+
+std::vector<Stance> ReachStances(const pg::FloorPose& box, const Stance& robot, double turn_rad) {
+  const double behind = BoxInStance(box, robot).x;
+  std::vector<Stance> out;
+  for (double k : {0.0, -1.0, 1.0, -2.0, 2.0}) {
+    const double yaw = robot.yaw + k * turn_rad;
+    const Eigen::Vector2d p = Eigen::Vector2d(box.x, box.y) - Rot(yaw, Eigen::Vector2d(behind, 0.0));
+    out.push_back(Stance{p.x(), p.y(), yaw});
+  }
+  return out;
+}
+
 Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& robot,
-                const pg::PlannerOptions& o, int max_primitives, bool step_each) {
+                const pg::PlannerOptions& o, int max_primitives, bool step_each,
+                const Stance* pre_stance) {
   if (!plan.ok) throw std::invalid_argument("MakeCycle: the plan is not ok: " + plan.reason);
   if (max_primitives < 1) throw std::invalid_argument("MakeCycle: max_primitives must be >= 1");
   const std::size_t n = FirstCycleLength(plan.steps, max_primitives);
@@ -111,6 +136,12 @@ Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& 
     r = r1;
     r_yaw = yaw1;
   };
+  if (pre_stance != nullptr) {
+    cycle.robot_steps += pg::AppendRobotSteps({r.x(), r.y(), r_yaw},
+                                              {pre_stance->x, pre_stance->y, pre_stance->yaw}, o, &cycle.items);
+    r = Eigen::Vector2d(pre_stance->x, pre_stance->y);
+    r_yaw = pre_stance->yaw;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const pg::PivotStep& s = plan.steps[i];
     if (s.type == pg::StepType::kStep) continue;  // re-derived below from the measured stance

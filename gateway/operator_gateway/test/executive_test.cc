@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "pivot/operator_gateway/executive.h"
 
@@ -13,9 +14,15 @@ using og::Phase;
 
 namespace {
 
+// A planned cycle's arm-reach job, run at once (operator_gateway runs it on a worker thread).
+void RunReach(og::Executive& e, double wall, og::Actions* a) {
+  while (auto job = e.TakeReachJob()) e.OnReachResult(e.RunReachJob(*job), wall, a);
+}
+
 class FakeMesh {
  public:
-  FakeMesh() : exec_(og::GatewayModel(), Options(), pg::FloorPose{0.38, 0.0, 0.0}) {}
+  explicit FakeMesh(og::ExecutiveOptions options = Options(), pg::FloorPose box = {0.38, 0.0, 0.0})
+      : box_(box), exec_(og::GatewayModel(), std::move(options), box) {}
 
   static og::ExecutiveOptions Options() {
     og::ExecutiveOptions o;
@@ -32,6 +39,7 @@ class FakeMesh {
   std::vector<og::PlanRequest>& plans() { return plans_; }
 
   void Take(og::Actions& a) {
+    RunReach(exec_, wall_, &a);
     for (auto& u : a.updates) updates_.push_back(u);
     for (auto& c : a.commands) commands_.push_back(c);
     for (auto& p : a.plans) plans_.push_back(p);
@@ -49,6 +57,8 @@ class FakeMesh {
     s.message = message;
     s.segment_index = segment;
     s.base_x = base_x_;
+    s.base_y = base_y_;
+    s.base_yaw = base_yaw_;
     s.base_z = base_z_;
     s.box_planned = box_;
     og::Actions a;
@@ -132,7 +142,7 @@ class FakeMesh {
     return s;
   }
 
-  double t_ = 5.0, wall_ = 0.0, base_x_ = 0.0, base_z_ = 0.62;
+  double t_ = 5.0, wall_ = 0.0, base_x_ = 0.0, base_y_ = 0.0, base_yaw_ = 0.0, base_z_ = 0.62;
   pg::FloorPose box_{0.38, 0.0, 0.0};
 
  private:
@@ -153,6 +163,7 @@ og::Actions StatusThenGoal(og::Executive& e, double stamp, const std::string& id
   g.goal_id = id;
   g.target = pg::FloorPose{0.88, 0.0, 0.0};
   e.OnGoal(g, 0.0, &a);
+  RunReach(e, 0.0, &a);
   return a;
 }
 
@@ -199,6 +210,82 @@ TEST(Executive, HalfMetreGoalRunsCycleByCycleToSuccess) {
     prev = u.steps_done;
   }
   EXPECT_GT(executing, 10);
+}
+
+// A robot left turned 0.3 rad off a box it must turn back to 0 (goal-lateral's last cycle):
+// its arms cannot hold the pads on the faces from there (ArmReachEvaluator), so the plan steps
+// to a stance facing the box first; from a stance squared to the box it does not.
+TEST(Executive, ARobotTurnedAwayFromTheBoxStepsToFaceItFirst) {
+  const double yaw = 0.3;
+  auto first_plan = [](const pg::FloorPose& box, const pg::FloorPose& target, double robot_yaw, bool arm_reach) {
+    og::ExecutiveOptions o = FakeMesh::Options();
+    o.arm_reach = arm_reach;
+    FakeMesh m(o, box);
+    m.base_yaw_ = robot_yaw;
+    m.Status(Phase::kIdle, "");
+    m.GoalPlanned("goal", target.x, target.y, target.yaw);
+    EXPECT_EQ(m.plans().size(), 1u);
+    return m.plans().empty() ? og::PlanRequest() : m.plans()[0];
+  };
+  // The box ahead of the turned robot but not turned with it, to go 0.1 m on at yaw 0.
+  const pg::FloorPose box{0.38 * std::cos(yaw), 0.38 * std::sin(yaw), 0.0};
+  const pg::FloorPose back{box.x + 0.1, box.y, 0.0};
+  const og::PlanRequest turned = first_plan(box, back, yaw, true);
+  ASSERT_FALSE(turned.items.empty());
+  EXPECT_EQ(turned.items[0].type, pg::StepType::kStep) << turned.note;
+  EXPECT_NE(turned.note.find("steps first to"), std::string::npos) << turned.note;
+  double turn = 0.0;  // the steps before the first incline turn the robot towards the box
+  for (const auto& s : turned.items) {
+    if (s.type != pg::StepType::kStep) break;
+    turn += s.turn_rad;
+  }
+  EXPECT_LT(turn, -0.05) << turned.note;
+  const og::PlanRequest without = first_plan(box, back, yaw, false);
+  ASSERT_FALSE(without.items.empty());
+  EXPECT_EQ(without.items[0].type, pg::StepType::kIncline);
+
+  // Squared to the box, carrying it straight on: no steps first.
+  const pg::FloorPose ahead{0.38 * std::cos(yaw), 0.38 * std::sin(yaw), yaw};
+  const og::PlanRequest squared =
+      first_plan(ahead, pg::FloorPose{ahead.x + 0.1 * std::cos(yaw), ahead.y + 0.1 * std::sin(yaw), yaw}, yaw, true);
+  ASSERT_FALSE(squared.items.empty());
+  EXPECT_EQ(squared.items[0].type, pg::StepType::kIncline) << squared.note;
+  EXPECT_NE(squared.note.find("arm reach: pads"), std::string::npos) << squared.note;
+  EXPECT_EQ(squared.note.find("steps first"), std::string::npos) << squared.note;
+}
+
+// The arm-reach job runs off the executive's thread: ACCEPTED goes out before it, the job is
+// handed out once, and a verdict that arrives after its goal was canceled sends nothing.
+TEST(Executive, TheArmReachJobDoesNotHoldUpAcceptanceAndAStaleVerdictIsIgnored) {
+  og::Executive e(og::GatewayModel(), FakeMesh::Options(), pg::FloorPose{0.38, 0.0, 0.0});
+  og::Actions a;
+  og::GoalRequest g;
+  g.goal_id = "first";
+  g.target = pg::FloorPose{0.88, 0.0, 0.0};
+  e.OnGoal(g, 0.0, &a);  // no status yet: planned at once
+  ASSERT_EQ(a.updates.size(), 1u);
+  EXPECT_EQ(a.updates[0].status, GoalStatus::kAccepted);
+  EXPECT_TRUE(a.plans.empty());
+  std::optional<og::Executive::ReachJob> job = e.TakeReachJob();
+  ASSERT_TRUE(job.has_value());
+  EXPECT_FALSE(e.TakeReachJob().has_value());
+  EXPECT_EQ(job->items.size(), 6u);  // Table 2's two primitives
+  const og::Executive::ReachVerdict verdict = e.RunReachJob(*job);
+  EXPECT_NE(verdict.note.find("arm reach: pads"), std::string::npos) << verdict.note;
+  e.OnCancel("first", 0.1, &a);
+  a = og::Actions();
+  e.OnReachResult(verdict, 0.2, &a);
+  EXPECT_TRUE(a.plans.empty());
+
+  g.goal_id = "second";
+  e.OnGoal(g, 0.3, &a);
+  job = e.TakeReachJob();
+  ASSERT_TRUE(job.has_value());
+  e.OnReachResult(verdict, 0.4, &a);  // the first goal's verdict: not this cycle's
+  EXPECT_TRUE(a.plans.empty());
+  e.OnReachResult(e.RunReachJob(*job), 0.5, &a);
+  ASSERT_EQ(a.plans.size(), 1u);
+  EXPECT_NE(a.plans[0].note.find("arm reach: pads"), std::string::npos) << a.plans[0].note;
 }
 
 // goal-lateral's goal: the box heads off the goal's yaw, so every cycle is one primitive; a
@@ -568,6 +655,16 @@ TEST(Executive, RejectsBadOptions) {
   auto o = FakeMesh::Options();
   o.executing_period_s = 1.0;
   EXPECT_THROW(og::Executive(og::GatewayModel(), o, pg::FloorPose{}), std::invalid_argument);
+  auto r = FakeMesh::Options();
+  r.reach_turn_rad = std::nan("");
+  std::string why;
+  EXPECT_FALSE(r.IsValid(&why));
+  EXPECT_NE(why.find("reach_turn_rad"), std::string::npos) << why;
+  r = FakeMesh::Options();
+  r.urdf_path = "/nonexistent/robot.urdf";  // the reach check needs the model
+  EXPECT_ANY_THROW(og::Executive(og::GatewayModel(), r, pg::FloorPose{}));
+  r.arm_reach = false;
+  EXPECT_NO_THROW(og::Executive(og::GatewayModel(), r, pg::FloorPose{}));
 }
 
 // The robot gateway dies: no robot state and no status; the goal is ABORTED naming the robot

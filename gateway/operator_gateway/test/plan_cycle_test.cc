@@ -182,3 +182,40 @@ TEST(PlanCycle, YawExcursionIsTheHeadingOutsideTheGoalsYawRange) {
   ASSERT_TRUE(back.ok) << back.reason;
   EXPECT_GT(og::YawExcursion(back, 0.0, 0.0), 0.2);
 }
+
+// Stepping to another stance before the cycle: the steps come first and reach that stance, the
+// cycle's own steps then follow from there; ReachStances keep the robot's distance behind the
+// box and centre it, turned in turn_rad steps.
+TEST(PlanCycle, APreStanceIsSteppedToBeforeTheFirstPrimitive) {
+  const pg::FloorPose start{0.38, 0.0, 0.0}, target{0.88, 0.0, 0.0};
+  const pg::Plan plan = pg::PlanPivotSequence(kBox, start, target, Options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const og::Stance robot{0.0, 0.0, 0.0};
+  const std::vector<og::Stance> stances = og::ReachStances(start, robot, 0.1);
+  ASSERT_EQ(stances.size(), 5u);
+  for (const og::Stance& s : stances) {
+    const pg::FloorPose b = og::BoxInStance(start, s);
+    EXPECT_NEAR(b.x, 0.38, 1e-12);
+    EXPECT_NEAR(b.y, 0.0, 1e-12);
+  }
+  EXPECT_NEAR(stances[1].yaw, -0.1, 1e-12);
+  EXPECT_NEAR(stances[4].yaw, 0.2, 1e-12);
+
+  const og::Stance pre = stances[1];
+  const og::Cycle plain = og::MakeCycle(kBox, plan, robot, Options());
+  const og::Cycle first = og::MakeCycle(kBox, plan, robot, Options(), 2, false, &pre);
+  ASSERT_FALSE(first.items.empty());
+  EXPECT_EQ(first.items[0].type, pg::StepType::kStep);
+  EXPECT_GT(first.robot_steps, plain.robot_steps);
+  EXPECT_EQ(first.primitives, plain.primitives);
+  EXPECT_NEAR(first.predicted_final.x, plain.predicted_final.x, 1e-12);  // the box's plan is kept
+  double turn = 0.0;
+  std::size_t i = 0;
+  for (; i < first.items.size() && first.items[i].type == pg::StepType::kStep; ++i) turn += first.items[i].turn_rad;
+  EXPECT_NEAR(turn, -0.1, 1e-9);
+  EXPECT_EQ(first.items[i].type, pg::StepType::kIncline);
+
+  const std::vector<pg::PivotStep> manip = og::CycleManipulation(plan, 2);
+  EXPECT_EQ(manip.size(), 6u);  // two primitives of three items, no steps
+  for (const pg::PivotStep& s : manip) EXPECT_NE(s.type, pg::StepType::kStep);
+}

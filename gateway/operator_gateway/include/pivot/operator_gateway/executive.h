@@ -29,10 +29,12 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "pivot/control/arm_reach.h"
 #include "pivot/control/phase.h"
 #include "pivot/operator_gateway/goal_tracker.h"
 #include "pivot/operator_gateway/goal_validation.h"
@@ -72,6 +74,7 @@ struct PlanRequest {
   pg::FloorPose box_pose;
   double start_time = 0.0;  // mesh time at which the controller starts it
   std::vector<pg::PivotStep> items;
+  std::string note;  // how the cycle was chosen, for the log (empty: nothing to say)
 };
 
 enum class CommandKind { kHold, kReset };
@@ -98,6 +101,24 @@ struct ExecutiveOptions {
   // replanned sooner; in goal-lateral two-primitive cycles lost the box, one-primitive cycles
   // reached the target). Default 10 deg. Valid >= 0.
   double off_axis_yaw_rad = 10.0 * M_PI / 180.0;
+  // Arm reach (pivot::control::ArmReachEvaluator): before each cycle the whole-body IK follows
+  // its primitives from the robot's stance. When a pad would turn more than
+  // reach_threshold_rad off its face there, the stances of ReachStances (reach_turn_rad apart)
+  // are tried too, and the robot steps to the best of them first if that gains at least
+  // reach_min_gain_rad; such a plan starts reach_start_delay_s later (the search takes tens of
+  // milliseconds of wall time, and a lockstep run repeats only if the plan is there before its
+  // start). Why: in goal-lateral's failing last cycles (noise seeds 7, 8; 25 Dec) the robot
+  // still faced the walk's 0.29 rad while the box turned back to 0, the right shoulder roll sat
+  // at its limit, the right pad turned 0.29 rad off its face and the box turned 0.1 rad or
+  // toppled in the grasp; the evaluator gives 0.35 rad for that cycle as it stood and 0.17 rad
+  // turned by 0.15 rad. The Table 2 cycle from the paper's stance scores 0.22 rad and holds, so
+  // the threshold is above it. Default on; `urdf_path` empty: robot_model::DefaultUrdfPath().
+  bool arm_reach = true;
+  double reach_threshold_rad = 0.25;
+  double reach_min_gain_rad = 0.05;
+  double reach_turn_rad = 0.1;
+  double reach_start_delay_s = 1.0;
+  std::string urdf_path;
   // Goal time limit in sim seconds from acceptance. Default 600 s. Valid > 0.
   double goal_time_limit_s = 600.0;
   // The controller's status silent this long while the robot's state advances: ABORTED [sim s].
@@ -188,6 +209,28 @@ class Executive {
   void OnRobotStamp(double stamp, double wall_s, Actions* out);
   // Called at least every ~50 ms of wall time.
   void OnWallTick(double wall_s, Actions* out);
+  // Arm-reach work (ExecutiveOptions::arm_reach). A planned cycle waits for it before its plan
+  // goes out: the process takes the job (TakeReachJob, once), runs it off the executive's
+  // thread (RunReachJob: ~20 ms of IK for a cycle, up to ~0.13 s with the stance search; it
+  // uses only the evaluator and the job, which no other call of this class touches, so one job
+  // may run while goals, cancels and statuses are handled: ACCEPTED never waits for it) and hands
+  // the verdict back (OnReachResult). One job at a time: take the next only after the previous
+  // verdict was handed back. A verdict for a cycle canceled or preempted meanwhile is ignored.
+  // Without arm_reach, plans go out at once and no job is made.
+  struct ReachJob {
+    std::uint64_t id = 0;
+    pg::FloorPose box;                  // the estimated box pose the cycle was planned from
+    Stance robot;                       // the robot's stance then
+    std::vector<pg::PivotStep> items;   // the cycle's inclines and rotations
+  };
+  struct ReachVerdict {
+    std::uint64_t id = 0;
+    std::optional<Stance> stance;  // step here before the first primitive; none: start as it stands
+    std::string note;              // the figures, for the log
+  };
+  std::optional<ReachJob> TakeReachJob();
+  ReachVerdict RunReachJob(const ReachJob& job);
+  void OnReachResult(const ReachVerdict& verdict, double wall_s, Actions* out);
   // An EStop sample (pivot/safety/estop): `source` engaged or released it.
   void OnEStop(const std::string& source, bool engaged, const std::string& reason, double wall_s, Actions* out);
   // Whether any source has the e-stop engaged; `who` gets "'source' (reason)" of one of them.
@@ -205,14 +248,17 @@ class Executive {
   int cycles() const { return cycle_count_; }
 
  private:
-  // kAwaitGrid: a plan is due, made from the first status at or after grid_stamp_.
-  enum class State { kNone, kResetting, kAwaitGrid, kAwaitResult, kRunning };
+  // kAwaitGrid: a plan is due, made from the first status at or after grid_stamp_. kAwaitReach:
+  // the cycle is planned and waits for its arm-reach verdict (OnReachResult).
+  enum class State { kNone, kResetting, kAwaitGrid, kAwaitReach, kAwaitResult, kRunning };
   // `on_arrival`: called as the goal arrives (not after a preempted cycle's end).
   void StartGoal(double wall_s, bool on_arrival, Actions* out);
   // Plans from the first status at or after the next grid point (strictly after the latest
   // status's stamp if `strictly_after`), now if the latest status is that one.
   void PlanAtGridPoint(double wall_s, bool strictly_after, Actions* out);
   void PlanCycle(double wall_s, Actions* out);
+  // Makes cycle_ from pending_ (with steps to `pre` first) and sends its plan.
+  void SendCycle(const std::optional<Stance>& pre, std::string note, double wall_s, Actions* out);
   void Abort(const std::string& reason, bool hold, Actions* out);
   void Succeed(Actions* out);
   void Hold(const std::string& reason, Actions* out);
@@ -224,6 +270,8 @@ class Executive {
 
   GatewayModel model_;
   ExecutiveOptions options_;
+  std::unique_ptr<robot_model::Model> robot_;         // with arm_reach
+  std::unique_ptr<control::ArmReachEvaluator> reach_;  // with arm_reach
   GoalTracker tracker_;
   pg::FloorPose box_;
   const char* box_source_ = "configured";
@@ -254,6 +302,17 @@ class Executive {
   std::uint32_t plan_items_ = 0;   // primitives + steps of the current full plan
   std::string plan_id_;            // plan of the running cycle
   Cycle cycle_;
+  struct PendingCycle {              // planned, not sent yet (waiting for its arm-reach verdict)
+    pg::Plan plan;
+    int per_cycle = 0;
+    pg::FloorPose box;
+    Stance robot;
+    bool have_status = false;
+    double stamp = 0.0;              // the status it was planned from
+  } pending_;
+  ReachJob job_;
+  bool job_taken_ = false;
+  std::uint64_t reach_jobs_ = 0;
   double plan_start_time_ = 0.0;   // start_time of the running cycle's plan
   double reset_stamp_ = 0.0;       // latest status stamp when the reset went out
   double grid_stamp_ = 0.0;        // kAwaitGrid: the grid point the next plan is made at

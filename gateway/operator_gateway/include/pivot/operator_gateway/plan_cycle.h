@@ -66,7 +66,21 @@ struct Cycle {
 // distance away or the box yaw is more than the yaw trigger off the robot's heading; each step
 // item within the planner's step length/turn limits. Throws std::invalid_argument when `plan`
 // is not ok.
+// With `pre_stance`, the robot first steps from `robot` to it (the box resting), then the
+// primitives and steps follow from there.
 Cycle MakeCycle(const pg::BoxGeometry& box, const pg::Plan& plan, const Stance& robot,
-                const pg::PlannerOptions& options, int max_primitives = 2, bool step_each = false);
+                const pg::PlannerOptions& options, int max_primitives = 2, bool step_each = false,
+                const Stance* pre_stance = nullptr);
+
+// The box's floor pose in the robot's mid-feet frame (x forward, y left).
+pg::FloorPose BoxInStance(const pg::FloorPose& box, const Stance& robot);
+
+// The incline / rotate items of the plan's first cycle (as FirstCycleLength), step items left out.
+std::vector<pg::PivotStep> CycleManipulation(const pg::Plan& plan, int max_primitives);
+
+// Stances the robot may step to before a cycle for its arms' sake: at the robot's present
+// distance behind the box centre, centred on it, heading turned by 0, +-turn_rad and
+// +-2 turn_rad from the robot's heading (ExecutiveOptions::arm_reach).
+std::vector<Stance> ReachStances(const pg::FloorPose& box, const Stance& robot, double turn_rad);
 
 }  // namespace pivot::operator_gateway
