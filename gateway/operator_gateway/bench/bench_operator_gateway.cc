@@ -1,6 +1,7 @@
 // Operator gateway budgets (issue 7, DESIGN §10):
 //   * planning time for a 1 m goal <= 100 ms (PlanPivotSequence + the first-cycle slice, and
 //     the whole ValidateGoal that runs on every goal);
+//   * the arm-reach job of a cycle (off the executive thread, so not in the accept latency);
 //   * goal accept latency <= 50 ms p99: MoveBoxGoal written -> GOAL_ACCEPTED seen over DDS, with
 //     a real operator_gateway process (started here on domain 69, no controller: every goal
 //     preempts the previous one, as an operator re-targeting would).
@@ -48,6 +49,29 @@ void BM_PlanOneMetreGoal(benchmark::State& state) {
   state.counters["primitives"] = primitives;
 }
 BENCHMARK(BM_PlanOneMetreGoal)->Arg(0)->Arg(50)->Unit(benchmark::kMillisecond);
+
+// The arm-reach job of a cycle (Executive::RunReachJob, on the gateway's worker thread): the
+// first cycle of a 1 m goal from the paper's stance (one evaluation, under the threshold) and
+// the turn in place's first cycle (above it: the five-stance search, candidates worse than the
+// best so far given up early).
+void BM_ReachJob(benchmark::State& state) {
+  og::ExecutiveOptions eo;
+  eo.validation.planner = Options();
+  og::Executive exec(og::GatewayModel(), eo, pg::FloorPose{0.38, 0.0, 0.0});
+  const pg::BoxGeometry box(0.2, 0.35, 1.2);
+  const pg::FloorPose start{0.38, 0.0, 0.0};
+  const pg::FloorPose target = state.range(0) ? pg::FloorPose{0.38, 0.0, 0.5236} : pg::FloorPose{1.38, 0.0, 0.0};
+  pg::PlannerOptions po = Options();
+  if (state.range(0)) po.position_tolerance_m = 0.02;
+  const pg::Plan plan = pg::PlanPivotSequence(box, start, target, po);
+  og::Executive::ReachJob job;
+  job.box = start;
+  job.items = og::CycleManipulation(plan, 2);
+  bool stepped = false;
+  for (auto _ : state) stepped = exec.RunReachJob(job).stance.has_value();
+  state.counters["steps_first"] = stepped;
+}
+BENCHMARK(BM_ReachJob)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_ValidateOneMetreGoal(benchmark::State& state) {
   og::ValidationContext c;

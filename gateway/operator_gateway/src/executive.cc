@@ -100,10 +100,11 @@ Executive::ReachVerdict Executive::RunReachJob(const ReachJob& job) {
   v.note = Fmt("arm reach: pads %.3f / %.3f rad off their faces from the robot's stance", here.max_normal_error[0],
                here.max_normal_error[1]);
   if (here.worst() <= options_.reach_threshold_rad) return v;
+  v.searched = true;
   double best_worst = here.worst() - options_.reach_min_gain_rad;
   for (const Stance& s : ReachStances(job.box, job.robot, options_.reach_turn_rad)) {
-    const control::ArmReachResult r = reach_->Evaluate(model_.box, BoxInStance(job.box, s), job.items);
-    if (r.ok && r.worst() < best_worst) {
+    const control::ArmReachResult r = reach_->Evaluate(model_.box, BoxInStance(job.box, s), job.items, best_worst);
+    if (r.ok && !r.gave_up && r.worst() < best_worst) {
       v.stance = s;
       best_worst = r.worst();
     }
@@ -119,7 +120,7 @@ Executive::ReachVerdict Executive::RunReachJob(const ReachJob& job) {
 
 void Executive::OnReachResult(const ReachVerdict& verdict, double wall_s, Actions* out) {
   if (state_ != State::kAwaitReach || verdict.id != job_.id) return;  // canceled or preempted since
-  SendCycle(verdict.stance, verdict.note, wall_s, out);
+  SendCycle(verdict, wall_s, out);
 }
 
 Stance Executive::robot_stance() const {
@@ -323,10 +324,11 @@ void Executive::PlanCycle(double wall_s, Actions* out) {
     state_wall_ = wall_s;
     return;
   }
-  SendCycle(std::nullopt, "", wall_s, out);
+  SendCycle(ReachVerdict(), wall_s, out);
 }
 
-void Executive::SendCycle(const std::optional<Stance>& pre, std::string note, double wall_s, Actions* out) {
+void Executive::SendCycle(const ReachVerdict& verdict, double wall_s, Actions* out) {
+  const std::optional<Stance>& pre = verdict.stance;
   const pg::PlannerOptions po =
       PlannerOptionsFor(options_.validation.planner, position_tolerance_, yaw_tolerance_);
   const pg::Plan& plan = pending_.plan;
@@ -346,9 +348,9 @@ void Executive::SendCycle(const std::optional<Stance>& pre, std::string note, do
   PlanRequest req;
   req.plan_id = plan_id_;
   req.box_pose = pending_.box;
-  req.note = std::move(note);
+  req.note = verdict.note;
   req.start_time = pending_.have_status ? pending_.stamp + options_.plan_start_delay_s : 0.0;
-  if (pending_.have_status && pre) req.start_time += options_.reach_start_delay_s;
+  if (pending_.have_status && verdict.searched) req.start_time += options_.reach_start_delay_s;
   if (pending_.have_status && options_.plan_start_grid_s > 0.0)
     req.start_time = GridPointAtOrAfter(req.start_time, options_.plan_start_grid_s);
   plan_start_time_ = req.start_time;

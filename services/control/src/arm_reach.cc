@@ -60,7 +60,7 @@ ArmReachEvaluator::ArmReachEvaluator(const robot_model::Model& model, const ArmR
       standing_(robot_model::StandingConfiguration(model, robot_model::Model::HalfSitting())) {}
 
 ArmReachResult ArmReachEvaluator::Evaluate(const pg::BoxGeometry& box, const pg::FloorPose& box_in_stance,
-                                           const std::vector<pg::PivotStep>& items) {
+                                           const std::vector<pg::PivotStep>& items, double give_up_above) {
   ArmReachResult r;
   std::vector<pg::PivotStep> manipulation;
   for (const pg::PivotStep& s : items) {
@@ -118,6 +118,10 @@ ArmReachResult ArmReachEvaluator::Evaluate(const pg::BoxGeometry& box, const pg:
     r.max_position_error[0] = std::max(r.max_position_error[0], s.right_hand_position_error);
     r.max_position_error[1] = std::max(r.max_position_error[1], s.left_hand_position_error);
     if (r.worst() > worst_before) r.worst_time = time;
+    if (r.worst() > give_up_above) {
+      r.gave_up = true;
+      break;
+    }
   }
   r.ok = true;
   return r;

@@ -56,6 +56,12 @@ TEST(ArmReach, FacingTheTurnedBoxKeepsTheRightPadOnItsFace) {
   EXPECT_GT(as_was.max_normal_error[0], 0.25);
   EXPECT_LT(turned.worst(), 0.2);
   EXPECT_LT(turned.worst(), as_was.worst() - 0.1);
+  // A search gives up on a candidate once it is worse than the best so far.
+  const ArmReachResult cut = eval.Evaluate(kPaperBox, InStance(box, 0.342, 0.055, 0.2896), LastLateralCycle(), 0.2);
+  EXPECT_TRUE(cut.ok);
+  EXPECT_TRUE(cut.gave_up);
+  EXPECT_GT(cut.worst(), 0.2);
+  EXPECT_FALSE(turned.gave_up);
 }
 
 TEST(ArmReach, CoarseStepsAgreeWithTheControllersFiveMillisecondStep) {

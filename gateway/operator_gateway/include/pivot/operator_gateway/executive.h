@@ -105,9 +105,9 @@ struct ExecutiveOptions {
   // its primitives from the robot's stance. When a pad would turn more than
   // reach_threshold_rad off its face there, the stances of ReachStances (reach_turn_rad apart)
   // are tried too, and the robot steps to the best of them first if that gains at least
-  // reach_min_gain_rad; such a plan starts reach_start_delay_s later (the search takes tens of
-  // milliseconds of wall time, and a lockstep run repeats only if the plan is there before its
-  // start). Why: in goal-lateral's failing last cycles (noise seeds 7, 8; 25 Dec) the robot
+  // reach_min_gain_rad; a cycle whose stances were searched starts reach_start_delay_s later
+  // (the search takes ~0.1 s of wall time, and a lockstep run repeats only if the plan is there
+  // before its start). Why: in goal-lateral's failing last cycles (noise seeds 7, 8; 25 Dec) the robot
   // still faced the walk's 0.29 rad while the box turned back to 0, the right shoulder roll sat
   // at its limit, the right pad turned 0.29 rad off its face and the box turned 0.1 rad or
   // toppled in the grasp; the evaluator gives 0.35 rad for that cycle as it stood and 0.17 rad
@@ -226,6 +226,7 @@ class Executive {
   struct ReachVerdict {
     std::uint64_t id = 0;
     std::optional<Stance> stance;  // step here before the first primitive; none: start as it stands
+    bool searched = false;         // the stances were tried (the plan then starts reach_start_delay_s later)
     std::string note;              // the figures, for the log
   };
   std::optional<ReachJob> TakeReachJob();
@@ -258,7 +259,7 @@ class Executive {
   void PlanAtGridPoint(double wall_s, bool strictly_after, Actions* out);
   void PlanCycle(double wall_s, Actions* out);
   // Makes cycle_ from pending_ (with steps to `pre` first) and sends its plan.
-  void SendCycle(const std::optional<Stance>& pre, std::string note, double wall_s, Actions* out);
+  void SendCycle(const ReachVerdict& verdict, double wall_s, Actions* out);
   void Abort(const std::string& reason, bool hold, Actions* out);
   void Succeed(Actions* out);
   void Hold(const std::string& reason, Actions* out);

@@ -18,6 +18,7 @@
 // workspace). Cost: ~4 ms for a 7 s cycle at the defaults (docs/PERFORMANCE.md).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,7 @@ struct ArmReachResult {
   double max_normal_error[2] = {0.0, 0.0};
   double max_position_error[2] = {0.0, 0.0};  // [m]
   double worst_time = 0.0;  // when the larger normal error peaked [s from the first item]
+  bool gave_up = false;     // stopped at Evaluate's give_up_above
   double worst() const { return std::max(max_normal_error[0], max_normal_error[1]); }
 };
 
@@ -61,9 +63,13 @@ class ArmReachEvaluator {
   // Throws std::invalid_argument naming the bad option. The model must outlive this object.
   ArmReachEvaluator(const robot_model::Model& model, const ArmReachOptions& options);
 
+  // `give_up_above`: stop as soon as a pad's normal error exceeds it (a stance search needs no
+  // more of a candidate already worse than the best so far); the result then has
+  // `gave_up` set and its maxima so far.
   ArmReachResult Evaluate(const pivot_geometry::BoxGeometry& box,
                           const pivot_geometry::FloorPose& box_in_stance,
-                          const std::vector<pivot_geometry::PivotStep>& items);
+                          const std::vector<pivot_geometry::PivotStep>& items,
+                          double give_up_above = std::numeric_limits<double>::infinity());
 
   const ArmReachOptions& options() const { return options_; }
 
