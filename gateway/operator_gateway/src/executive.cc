@@ -103,6 +103,8 @@ Executive::ReachVerdict Executive::RunReachJob(const ReachJob& job) {
   v.searched = true;
   double best_worst = here.worst() - options_.reach_min_gain_rad;
   for (const Stance& s : ReachStances(job.box, job.robot, options_.reach_turn_rad)) {
+    // The robot's own stance was scored above (a robot already centred behind the box).
+    if (std::hypot(s.x - job.robot.x, s.y - job.robot.y) < 1e-3 && std::abs(s.yaw - job.robot.yaw) < 1e-3) continue;
     const control::ArmReachResult r = reach_->Evaluate(model_.box, BoxInStance(job.box, s), job.items, best_worst);
     if (r.ok && !r.gave_up && r.worst() < best_worst) {
       v.stance = s;

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "pivot/control/pose_interpolation.h"
 #include "pivot/robot_model/kinematics.h"
 
 namespace pivot::control {
@@ -89,14 +90,11 @@ ArmReachResult ArmReachEvaluator::Evaluate(const pg::BoxGeometry& box, const pg:
   const Eigen::Isometry3d l0 = ik_.FramePose(ik_.left_hand_frame());
   SetHands(pred.trajectory.PoseAt(0.0), grasp, pad, &t);
   const Eigen::Isometry3d r1 = t.right_hand, l1 = t.left_hand;
-  const Eigen::Quaterniond qr0(r0.linear()), qr1(r1.linear()), ql0(l0.linear()), ql1(l1.linear());
   const int approach = static_cast<int>(std::ceil(options_.approach_s / options_.sample_dt));
   for (int i = 1; i <= approach; ++i) {
     const double u = pg::MinJerk(static_cast<double>(i) / approach);
-    t.right_hand.translation() = (1.0 - u) * r0.translation() + u * r1.translation();
-    t.left_hand.translation() = (1.0 - u) * l0.translation() + u * l1.translation();
-    t.right_hand.linear() = qr0.slerp(u, qr1).toRotationMatrix();
-    t.left_hand.linear() = ql0.slerp(u, ql1).toRotationMatrix();
+    t.right_hand = InterpolatePose(r0, r1, u);
+    t.left_hand = InterpolatePose(l0, l1, u);
     if (!ik_.Step(t).ok) {
       r.error = "ArmReachEvaluator: the IK failed on the approach to the first grasp";
       return r;

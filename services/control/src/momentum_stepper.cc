@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "pivot/control/pose_interpolation.h"
 #include "pivot/pivot_geometry/pivot_motion.h"
 
 namespace pivot::control {
@@ -124,10 +125,8 @@ Eigen::Isometry3d MomentumStepper::SwingPose(const Eigen::Isometry3d& a, const E
   tau = std::clamp(tau, 0.0, 1.0);
   // Bell 64 tau^3 (1 - tau)^3: 1 at mid-swing, zero value, velocity and acceleration at the ends.
   const double bell = 64.0 * std::pow(tau * (1.0 - tau), 3);
-  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
-  x.translation() = (1.0 - s) * a.translation() + s * b.translation();
+  Eigen::Isometry3d x = InterpolatePose(a, b, s);
   x.translation().z() += options_.swing_height * bell;
-  x.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
   return x;
 }
 

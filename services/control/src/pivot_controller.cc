@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "pivot/control/arm_reach.h"
+#include "pivot/control/pose_interpolation.h"
 
 namespace pivot::control {
 
@@ -17,13 +18,6 @@ using robot_model::ConfigVector;
 using robot_model::kNumJoints;
 
 namespace {
-
-Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
-  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
-  x.translation() = (1.0 - s) * a.translation() + s * b.translation();
-  x.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
-  return x;
-}
 
 double Yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
@@ -633,8 +627,8 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
         BoxGrasps(trajectory_.PoseAt(0.0), -o.approach_gap, -o.approach_gap);
         const double s = MinJerk(t_phase_ / o.approach_duration);
         targets_.waist_height = waist_height_from_ + s * (waist_height_ - waist_height_from_);
-        targets_.right_hand = Interpolate(approach_r0_, targets_.right_hand, s);
-        targets_.left_hand = Interpolate(approach_l0_, targets_.left_hand, s);
+        targets_.right_hand = InterpolatePose(approach_r0_, targets_.right_hand, s);
+        targets_.left_hand = InterpolatePose(approach_l0_, targets_.left_hand, s);
         if (t_phase_ >= o.approach_duration - 1e-9) {
           phase_ = Phase::kGrasp;
           t_phase_ = 0.0;

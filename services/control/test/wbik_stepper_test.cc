@@ -8,6 +8,7 @@
 
 #include "pivot/control/momentum_stepper.h"
 #include "pivot/control/pivot_controller.h"
+#include "pivot/control/pose_interpolation.h"
 #include "pivot/control/support_polygon.h"
 #include "pivot/control/whole_body_ik.h"
 #include "pivot/pivot_geometry/pivot_motion.h"
@@ -23,12 +24,8 @@ using robot_model::StandingConfiguration;
 // by slerp.
 void BlendHands(const Eigen::Isometry3d& r0, const Eigen::Isometry3d& l0, const Eigen::Isometry3d& r1,
                 const Eigen::Isometry3d& l1, double u, WholeBodyTargets* t) {
-  t->right_hand.translation() = (1 - u) * r0.translation() + u * r1.translation();
-  t->left_hand.translation() = (1 - u) * l0.translation() + u * l1.translation();
-  t->right_hand.linear() =
-      Eigen::Quaterniond(r0.linear()).slerp(u, Eigen::Quaterniond(r1.linear())).toRotationMatrix();
-  t->left_hand.linear() =
-      Eigen::Quaterniond(l0.linear()).slerp(u, Eigen::Quaterniond(l1.linear())).toRotationMatrix();
+  t->right_hand = InterpolatePose(r0, r1, u);
+  t->left_hand = InterpolatePose(l0, l1, u);
 }
 
 TEST(WholeBodyIk, TracksAMovingGraspTargetWithFeetFixed) {

@@ -15,7 +15,8 @@
 // the stance changes there) and ArmReachOptions. Outputs: ArmReachResult. The IK starts from the
 // half-sitting posture and is led to the first grasp over ArmReachOptions::approach_s, as the
 // controller's approach does. Deterministic; one evaluator is not thread-safe (it owns the IK
-// workspace). Cost: ~4 ms for a 7 s cycle at the defaults (docs/PERFORMANCE.md).
+// workspace). Cost: ~20 ms for Table 2's 10 s cycle at the defaults (bench_control
+// BM_ArmReachTable2, docs/PERFORMANCE.md).
 #pragma once
 
 #include <limits>
