@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "pivot/pivot_geometry/box_geometry.h"
+
 namespace pivot::pivot_estimator {
 
 using estimation::Hand;
@@ -43,17 +45,7 @@ PhaseMapping MapPhase(const StatusInput& status, const AdapterOptions& options) 
 }
 
 Eigen::Matrix3d NominalHandRotationInBox(Hand hand) {
-  Eigen::Matrix3d r;
-  if (hand == estimation::kRight) {
-    r << 0, 1, 0,  //
-        0, 0, 1,   //
-        1, 0, 0;
-  } else {
-    r << 0, -1, 0,  //
-        0, 0, -1,   //
-        1, 0, 0;
-  }
-  return r;
+  return pivot_geometry::GraspPadRotation(hand == estimation::kRight);
 }
 
 estimation::EstimationModel ModelForPlan(const PlanInfo& plan) {

@@ -12,16 +12,6 @@ namespace pivot::control {
 
 namespace pg = pivot::pivot_geometry;
 
-Eigen::Matrix3d GraspPadRotation(bool right) {
-  Eigen::Matrix3d r;
-  if (right) {
-    r << 0, 1, 0, 0, 0, 1, 1, 0, 0;
-  } else {
-    r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-  }
-  return r;
-}
-
 bool ArmReachOptions::IsValid(std::string* why) const {
   std::ostringstream err;
   if (!(std::isfinite(grasp_height) && grasp_height > 0.0)) err << "ArmReachOptions.grasp_height must be > 0; ";
@@ -75,7 +65,7 @@ ArmReachResult ArmReachEvaluator::Evaluate(const pg::BoxGeometry& box, const pg:
   }
   const Eigen::Vector3d grasp[2] = {box.GraspPoint(true, options_.grasp_height),
                                     box.GraspPoint(false, options_.grasp_height)};
-  const Eigen::Matrix3d pad[2] = {GraspPadRotation(true), GraspPadRotation(false)};
+  const Eigen::Matrix3d pad[2] = {pg::GraspPadRotation(true), pg::GraspPadRotation(false)};
 
   ik_.Reset(standing_);
   WholeBodyTargets t;

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "pivot/control/arm_reach.h"
+#include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/control/pose_interpolation.h"
 
 namespace pivot::control {
@@ -138,8 +138,8 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
   // Pad orientation in the box frame (paper grasp): pad x along box z (up), pad z (outward pad
   // normal) along the pressing direction, +y_box for the right hand on the -y face, -y_box for
   // the left hand.
-  hand_r_box_ = GraspPadRotation(true);
-  hand_l_box_ = GraspPadRotation(false);
+  hand_r_box_ = pivot_geometry::GraspPadRotation(true);
+  hand_l_box_ = pivot_geometry::GraspPadRotation(false);
   hand_box_used_[0] = hand_r_box_;
   hand_box_used_[1] = hand_l_box_;
   mass_used_ = options_.box_mass;

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "pivot/control/arm_reach.h"
+#include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/control/pivot_controller.h"
 #include "pivot/robot_model/model.h"
 
@@ -24,9 +24,9 @@ inline WholeBodyTargets GraspTargets(const WholeBodyIk& ik, double box_x, double
   WholeBodyTargets t;
   t.right_foot = ik.FramePose(ik.right_foot_frame());
   t.left_foot = ik.FramePose(ik.left_foot_frame());
-  t.right_hand.linear() = GraspPadRotation(true);
+  t.right_hand.linear() = pivot_geometry::GraspPadRotation(true);
   t.right_hand.translation() = Eigen::Vector3d(box_x, -0.175, height);
-  t.left_hand.linear() = GraspPadRotation(false);
+  t.left_hand.linear() = pivot_geometry::GraspPadRotation(false);
   t.left_hand.translation() = Eigen::Vector3d(box_x, 0.175, height);
   t.com_reference = 0.5 * (t.right_foot.translation() + t.left_foot.translation()).head<2>();
   t.waist_height = ik.FramePose(ik.waist_frame()).translation().z();

@@ -101,4 +101,14 @@ Eigen::Vector3d BoxGeometry::GraspPoint(bool right, double height) const {
   return Eigen::Vector3d(0.0, right ? -0.5 * dy_ : 0.5 * dy_, height);
 }
 
+Eigen::Matrix3d GraspPadRotation(bool right) {
+  Eigen::Matrix3d r;
+  if (right) {
+    r << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  } else {
+    r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  }
+  return r;
+}
+
 }  // namespace pivot::pivot_geometry

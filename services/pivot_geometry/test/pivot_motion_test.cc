@@ -99,6 +99,19 @@ TEST(PivotGeometryBox, LiftingSignFollowsPaperAxes) {
   EXPECT_EQ(LiftingSign(box, Vertex::kNearRight, Eigen::Vector3d(1, 1, 0)), 0);
 }
 
+TEST(PivotGeometryBox, GraspPadsPressIntoTheSideFacesWithTheirXUp) {
+  const BoxGeometry box = PaperBox();
+  for (bool right : {true, false}) {
+    const Eigen::Matrix3d r = GraspPadRotation(right);
+    EXPECT_NEAR((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12) << "a proper rotation, not a mirror";
+    EXPECT_TRUE(r.col(0).isApprox(Eigen::Vector3d::UnitZ())) << "pad x along the vertical edges";
+    // The normal points from the pad's face towards the box's centre line.
+    const Eigen::Vector3d into = -box.GraspPoint(right, 0.62).cwiseProduct(Eigen::Vector3d(0, 1, 0));
+    EXPECT_TRUE(r.col(2).isApprox(into.normalized())) << (right ? "right" : "left");
+  }
+}
+
 // The whole Table 2 sequence: nu fixed, point contact at nu while inclined, flat after.
 TEST(PivotGeometryMotion, PrimitivesKeepVertexFixedAndPointContact) {
   const BoxGeometry box = PaperBox();

@@ -30,11 +30,6 @@
 
 namespace pivot::control {
 
-// Orientation of a pad frame (r_hand_contact / l_hand_contact) holding the box, in the box frame:
-// the pad normal (z) into the box through its side face (right pad: +y, left: -y), the pad's x
-// along the box's vertical edges. The controller's grasp targets and this evaluator use it.
-Eigen::Matrix3d GraspPadRotation(bool right);
-
 struct ArmReachOptions {
   // Task weights and limits of the controller's IK; dt, iterations and momentum_gain are
   // replaced by sample_dt, iterations and min(momentum_gain, 0.5 / sample_dt).

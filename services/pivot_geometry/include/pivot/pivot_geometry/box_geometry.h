@@ -83,4 +83,10 @@ class BoxGeometry {
   double dx_, dy_, dz_;
 };
 
+// Orientation of a hand pad frame (r_hand_contact / l_hand_contact) holding the box by the
+// paper's grasp, in the box frame: the pad normal (z) into the box through its side face (right
+// pad +y, left pad -y), the pad's x along the box's vertical edges. The controller's grasp
+// targets, its arm-reach evaluator and the estimator's nominal grasp all use this one.
+Eigen::Matrix3d GraspPadRotation(bool right);
+
 }  // namespace pivot::pivot_geometry
