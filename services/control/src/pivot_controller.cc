@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/control/pose_interpolation.h"
+#include "pivot/pivot_geometry/box_geometry.h"
 
 namespace pivot::control {
 

@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/control/pivot_controller.h"
+#include "pivot/pivot_geometry/box_geometry.h"
 #include "pivot/robot_model/model.h"
 
 namespace pivot::control::testing {
