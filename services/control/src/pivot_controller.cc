@@ -135,9 +135,7 @@ PivotController::PivotController(const robot_model::Model& model, const Controll
       q_meas_(ConfigVector::Zero()),
       f_rwrist_(model.FrameIndex("r_wrist_ft")),
       f_lwrist_(model.FrameIndex("l_wrist_ft")) {
-  // Pad orientation in the box frame (paper grasp): pad x along box z (up), pad z (outward pad
-  // normal) along the pressing direction, +y_box for the right hand on the -y face, -y_box for
-  // the left hand.
+  // Pad orientation in the box frame: the paper's grasp, as the estimator assumes it too.
   hand_r_box_ = pivot_geometry::GraspPadRotation(true);
   hand_l_box_ = pivot_geometry::GraspPadRotation(false);
   hand_box_used_[0] = hand_r_box_;
