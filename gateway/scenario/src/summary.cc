@@ -66,7 +66,13 @@ struct TruthSample {
   Eigen::Vector3d box_com = Eigen::Vector3d::Zero();
   int box_floor_contacts = 0;
   bool fell = false;
+  double box_body_contact_force = 0.0;  // unsensed robot links on the box [N]
+  std::string box_body_contact_link;
 };
+
+// A robot link other than the sensed hands touching the box with more than this counts in
+// box.body_contact_s (Bullet's resting contacts leave a few newtons of solver noise at most).
+constexpr double kBodyContactN = 1.0;
 
 // ControlStatus.contact_state of a box rotating about its vertex (control_loop ContactState).
 constexpr long kContactRotating = 2;
@@ -326,7 +332,7 @@ const std::vector<std::string>& SummaryPaths() {
         "scenario", "ok", "fell", "sim_time_s", "wall_time_s", "out_dir",
         "box.initial[3]", "box.final[3]", "box.planned_final[3]", "box.displacement[3]",
         "box.planned_displacement[3]", "box.planned_final_source", "box.error_vs_plan[3]", "box.error_vs_plan_xy_m",
-        "box.final_tilt_rad",
+        "box.final_tilt_rad", "box.max_body_contact_n", "box.body_contact_link", "box.body_contact_s",
         "goals[].goal_id", "goals[].status", "goals[].reason", "goals[].target[3]",
         "goals[].error_m", "goals[].error_yaw_rad", "goals[].steps_done",
         "goals_total", "goals_succeeded",
@@ -458,6 +464,8 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
       x.box_com = Vec(g.box_com());
       x.box_floor_contacts = static_cast<int>(g.box_floor_contacts().size());
       x.fell = g.fell();
+      x.box_body_contact_force = g.box_body_contact_force();
+      x.box_body_contact_link = g.box_body_contact_link().to_string();
       truth_by_log.push_back(x);
       Joined& j = by_step[g.step()];
       if (!j.truth) j.truth = x;
@@ -622,6 +630,22 @@ json ComputeSummary(const ScenarioSpec& spec, const std::string& mcap_path, cons
   box["final_tilt_rad"] =
       last_truth ? Num(std::acos(std::clamp((last_truth->box_q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)))
                  : json(nullptr);
+  // Robot links no force sensor sees pushing on the box (TruthSample::box_body_contact_force):
+  // forces the controller and the estimator cannot know about.
+  {
+    const TruthSample* worst = nullptr;
+    double touching_s = 0.0;
+    for (size_t i = 0; i < truth_by_log.size(); ++i) {
+      const TruthSample& x = truth_by_log[i];
+      if (!worst || x.box_body_contact_force > worst->box_body_contact_force) worst = &x;
+      if (i > 0 && x.box_body_contact_force > kBodyContactN)
+        touching_s += std::max(0.0, x.stamp - truth_by_log[i - 1].stamp);
+    }
+    box["max_body_contact_n"] = worst ? Num(worst->box_body_contact_force) : json(nullptr);
+    box["body_contact_link"] =
+        worst && !worst->box_body_contact_link.empty() ? json(worst->box_body_contact_link) : json(nullptr);
+    box["body_contact_s"] = worst ? Num(touching_s) : json(nullptr);
+  }
   box["planned_final"] = planned ? Arr3(*planned) : Null3();
   box["planned_final_source"] = planned_source.empty() ? json(nullptr) : json(planned_source);
   box["displacement"] = initial && final_pose ? Arr3(PoseDiff(*final_pose, *initial)) : Null3();
@@ -958,6 +982,9 @@ std::string SummaryReport(const nlohmann::json& s) {
   o << "  displacement         measured " << Triple(At(s, {"box", "displacement"})) << "  planned "
     << Triple(At(s, {"box", "planned_displacement"})) << "  error "
     << Triple(At(s, {"box", "error_vs_plan"})) << "\n";
+  o << "  body on box          unsensed links, max " << Fmt(At(s, {"box", "max_body_contact_n"}), 1)
+    << " N (" << Fmt(At(s, {"box", "body_contact_link"})) << "), for "
+    << Fmt(At(s, {"box", "body_contact_s"}), 3) << " s\n";
   for (const char* hand : {"right", "left"}) {
     const json& f = At(s, {"contact_force", hand});
     o << "  force " << (std::string(hand) == "right" ? "right" : "left ") << "          contact "

@@ -100,6 +100,9 @@ TEST_F(SummaryTest, BoxAgainstPlan) {
   EXPECT_NEAR(box["final"][0].get<double>(), b1.x(), 1e-12);
   EXPECT_NEAR(box["final"][2].get<double>(), -0.2, 1e-12);
   EXPECT_NEAR(box["final_tilt_rad"].get<double>(), 0.0, 1e-7);
+  EXPECT_EQ(box["max_body_contact_n"].get<double>(), 0.0);
+  EXPECT_TRUE(box["body_contact_link"].is_null());
+  EXPECT_EQ(box["body_contact_s"].get<double>(), 0.0);
   EXPECT_NEAR(box["displacement"][0].get<double>(), 0.06 + 0.0145 + 0.019, 1e-12);
   EXPECT_NEAR(box["displacement"][1].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(box["displacement"][2].get<double>(), -0.2, 1e-12);
@@ -430,6 +433,22 @@ TEST(Summary, ToppledBoxShowsItsTilt) {
   ASSERT_EQ(results.size(), 1u);
   EXPECT_FALSE(results[0].ok);
   EXPECT_FALSE(FinishSummary(&s, results));
+}
+
+// A robot link no force sensor sees pushing on the box: the truth's largest force, its link and
+// how long, bounded by the scene like any other field.
+TEST(Summary, UnsensedBodyContactOnTheBoxIsReported) {
+  Options opt;
+  opt.forearm_on_box = true;
+  const ScenarioSpec spec = ParseScenario("expect: {box.max_body_contact_n: {max: 1.0}}", "t.yaml");
+  json s = SyntheticSummary(opt, spec, "forearm.mcap");
+  EXPECT_EQ(s["box"]["max_body_contact_n"].get<double>(), 12.0);
+  EXPECT_EQ(s["box"]["body_contact_link"], "r_forearm");
+  EXPECT_NEAR(s["box"]["body_contact_s"].get<double>(), 20 * kDt, 1e-9);
+  const auto results = CheckExpectations(spec, s);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_FALSE(results[0].ok);
+  EXPECT_NE(SummaryReport(s).find("12.0 N (r_forearm)"), std::string::npos) << SummaryReport(s);
 }
 
 TEST(Summary, NonFiniteValuesAreSkippedOrNull) {

@@ -138,6 +138,7 @@ struct Options {
   // The last truth sample has the box lying on its side (turned pi/2 about its y axis after its
   // yaw), as a toppled box does.
   bool topple_at_end = false;
+  bool forearm_on_box = false;  // the right forearm pushes the box 12 N for 20 samples (k 200-219)
   // From k = 330 the statuses belong to a second plan ("plan-2", 2 steps planned) whose
   // steps_done counts from 0 again and reaches 1 at k = 380, as a goal's next cycle does.
   bool second_plan = false;
@@ -235,6 +236,10 @@ inline void WriteRecording(const Fixture& fx, const std::string& path, const Opt
     g.box_mass(3.0);
     g.box_com().z(0.6);
     g.fell(false);
+    if (opt.forearm_on_box && k >= 200 && k < 220) {
+      g.box_body_contact_force(k == 210 ? 12.0 : 6.0);
+      g.box_body_contact_link("r_forearm");
+    }
     Put<pivot::robot::GroundTruthPubSubType>(&w, c_truth, t + 1000, g);
 
     pivot::control::ControlStatus st;

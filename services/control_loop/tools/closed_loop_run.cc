@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   app.add_option("--balance-gain", options.controller.balance.gain, "1/s");
   app.add_option("--balance-rate", options.controller.balance.max_rate, "m/s");
   app.add_option("--left-trim", options.controller.left_trim_gain, "m/(N s)");
+  app.add_option("--max-left-trim", options.controller.max_left_trim, "m");
   app.add_option("--hand-rot", options.controller.ik.hand_orientation_weight, "");
   app.add_option("--hand-normal", options.controller.ik.hand_normal_weight, "");
   app.add_option("--ff-lead", options.controller.balance_feedforward_lead, "s");
@@ -152,6 +153,9 @@ int main(int argc, char** argv) {
   const int every = std::max(1, static_cast<int>(std::lround(print / pivot::sim::kControlPeriod)));
   double max_ps = 0.0, min_force = 1e9, min_waist = 1e9;
   double max_rot_r = 0.0, max_rot_l = 0.0;  // pads vs their targets in manipulation [rad]
+  // Robot links no force sensor sees on the box (TruthSample::box_body_contact_*).
+  double body_contact_max = 0.0, body_contact_at = -1.0, body_contact_s = 0.0;
+  std::string body_contact_link;
   std::vector<double> ps_by_seg, ps_at_seg;  // max |p_s error| per segment and when
   // Sideways rocking of the robot on its soles: range of the right-minus-left ankle normal force
   // per segment of manipulation [N]: it swings by 300-500 N at each lift and landing of Table 2.
@@ -173,6 +177,12 @@ int main(int argc, char** argv) {
     sim.Truth(&truth);
     const auto& o = st.out;
     min_waist = std::min(min_waist, truth.base.position.z);
+    if (truth.box_body_contact_force > body_contact_max) {
+      body_contact_max = truth.box_body_contact_force;
+      body_contact_at = sample.stamp;
+      body_contact_link = truth.box_body_contact_link.data();
+    }
+    if (truth.box_body_contact_force > 1.0) body_contact_s += pivot::sim::kControlPeriod;
     if (o.phase == pivot::control::Phase::kManipulate || o.phase == pivot::control::Phase::kStep) {
       const double dur = loop_ptr->controller().trajectory().duration();
       if (o.phase == pivot::control::Phase::kManipulate && o.sequence_time < dur - 1e-9) {
@@ -305,6 +315,9 @@ int main(int argc, char** argv) {
               min_force, truth.fell, st.out.steps_done, sample.stamp / wall, min_waist, recover_r, recover_l);
   std::printf("max pad rotation vs target in manipulation: right %.2f deg, left %.2f deg\n",
               max_rot_r * 180 / M_PI, max_rot_l * 180 / M_PI);
+  std::printf("unsensed robot links on the box: max %.1f N (%s at %.2f s), %.3f s above 1 N\n",
+              body_contact_max, body_contact_link.empty() ? "-" : body_contact_link.c_str(),
+              body_contact_at, body_contact_s);
   std::printf("max |p_s error| by segment:");
   for (std::size_t i = 0; i < ps_by_seg.size(); ++i) std::printf(" %zu:%.4f@%.2f", i, ps_by_seg[i], ps_at_seg[i]);
   std::printf("\nankle normal force right - left, range by segment [N]:");

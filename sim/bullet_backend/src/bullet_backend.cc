@@ -6,6 +6,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -185,6 +186,11 @@ struct BulletBackend::Impl {
   std::uint64_t physics_steps = 0;
   int robot_contacts = 0;
   int box_floor_contacts = 0;
+  // Unsensed robot-box contacts (TruthSample::box_body_contact_*): per-body normal force of the
+  // current physics step, and the period's largest total with its body.
+  std::vector<double> body_contact_force;  // [body], sized at Build
+  double body_contact_max = 0.0;
+  int body_contact_body = -1;
 
   ~Impl() {
     if (world) {
@@ -361,6 +367,7 @@ bool BulletBackend::Impl::Build(const BulletOptions& o, std::string* error) {
   }
   colliders.resize(nb);
   child_sensor_mask.assign(nb, {});
+  body_contact_force.assign(nb, 0.0);
   for (int b = 0; b < nb; ++b) {
     const TreeBody& tb = tree.bodies[b];
     const bool essential = b == r_hand_body || b == l_hand_body || b == r_foot_body ||
@@ -595,7 +602,12 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
         const unsigned mask =
             (child >= 0 && child < static_cast<int>(masks.size())) ? masks[child]
                                                                    : (masks.empty() ? 0u : masks[0]);
-        if (mask == 0) continue;
+        if (mask == 0) {
+          const btCollisionObject* other = side == 0 ? b : a;
+          if (box && other == box.get() && pt.m_appliedImpulse > 0.0)
+            body_contact_force[body] += pt.m_appliedImpulse / dt;
+          continue;
+        }
         // Impulse on body0 along +normal and +friction directions; body1 gets the opposite.
         btVector3 f = (pt.m_normalWorldOnB * pt.m_appliedImpulse +
                        pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
@@ -616,6 +628,18 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
   }
   box_floor_contacts = box_floor;
   truth.num_box_floor_contacts = box_floor;
+  double total = 0.0;
+  int largest = -1;
+  for (int body = 0; body < static_cast<int>(body_contact_force.size()); ++body) {
+    const double f = body_contact_force[body];
+    total += f;
+    if (f > 0.0 && (largest < 0 || f > body_contact_force[largest])) largest = body;
+    body_contact_force[body] = 0.0;
+  }
+  if (total > body_contact_max) {
+    body_contact_max = total;
+    body_contact_body = largest;
+  }
 }
 
 void BulletBackend::Impl::FinishPeriod(const BulletOptions& o) {
@@ -677,6 +701,15 @@ void BulletBackend::Impl::FinishPeriod(const BulletOptions& o) {
   // needs 35-45 deg of it with the waist upright; that is reaching, not falling.
   const double tilt = std::acos(std::max(-1.0, std::min(1.0, W.linear()(2, 2))));
   t.fell = W.translation().z() < 0.4 || tilt > M_PI / 4.0;
+  t.box_body_contact_force = body_contact_max;
+  t.box_body_contact_link.fill('\0');
+  if (body_contact_body >= 0) {
+    const std::string& name = tree.bodies[body_contact_body].link_name;
+    std::copy_n(name.begin(), std::min(name.size(), t.box_body_contact_link.size() - 1),
+                t.box_body_contact_link.begin());
+  }
+  body_contact_max = 0.0;
+  body_contact_body = -1;
 
   for (auto& f : acc_force) f.setZero();
   for (auto& f : acc_moment) f.setZero();

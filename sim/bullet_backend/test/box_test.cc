@@ -1,4 +1,5 @@
 // The box alone stands still; hands pressing it read a pad-stiffness-consistent wrench.
+#include <algorithm>
 #include <cstdio>
 
 #include "sim_test_util.h"
@@ -34,6 +35,44 @@ TEST(SimBulletBox, BoxAloneStandsStill) {
   for (int i = 0; i < t.num_box_floor_contacts; ++i) {
     EXPECT_NEAR(t.box_floor_contacts[i].z, 0.0, 1e-3);
   }
+}
+
+// A box against the shins touches links no force sensor measures: the truth says how hard and
+// which link, since the controller and estimator, seeing the box through the wrists only,
+// cannot know about that force.
+TEST(SimBulletBox, BoxAgainstTheLegsIsAnUnsensedBodyContact) {
+  BulletOptions o;
+  o.box.size = {0.2, 0.3, 0.4};
+  auto far = testing::Start(o);
+  TruthSample t;
+  testing::Hold(far.get(), HalfSittingPosture(), 20);
+  ASSERT_TRUE(far->Truth(&t));
+  EXPECT_EQ(t.box_body_contact_force, 0.0);
+  // The shank's collision box (URDF: 0.10 deep, 0.22 long, centred 0.15 below the knee) leans
+  // forward in half-sitting; the box's near face goes 2 mm into its front corner at the knee.
+  const Eigen::Isometry3d shank = testing::E(far->FramePose(far->FrameIndex("r_shank")));
+  double front = -1.0;
+  for (double dz : {-0.04, -0.26}) front = std::max(front, (shank * Eigen::Vector3d(0.05, 0.0, dz)).x());
+  o.box.pose = {front - 0.002 + 0.5 * o.box.size[0], 0.0, 0.0};
+  auto near = testing::Start(o);
+  double max_force = 0.0;
+  std::string link;
+  JointTargets q;
+  q.q = HalfSittingPosture();
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_TRUE(near->Write(q));
+    ASSERT_TRUE(near->Advance());
+    ASSERT_TRUE(near->Truth(&t));
+    if (t.box_body_contact_force > max_force) {
+      max_force = t.box_body_contact_force;
+      link = t.box_body_contact_link.data();
+    }
+  }
+  std::printf("box against the legs: %.1f N on %s\n", max_force, link.c_str());
+  EXPECT_GT(max_force, 10.0);
+  EXPECT_TRUE(link.find("thigh") != std::string::npos || link.find("shank") != std::string::npos ||
+              link.find("knee") != std::string::npos)
+      << link;
 }
 
 #ifdef PIVOT_HAVE_ROBOT_MODEL
@@ -86,6 +125,9 @@ TEST(SimBulletBox, PadPressReadsPadStiffness) {
   ASSERT_GT(comp_r, 0.001);
   ASSERT_GT(comp_l, 0.001);
   ASSERT_FALSE(tr.fell);
+  // Only the pads (below the wrist sensors) touch the box: no unsensed link does.
+  EXPECT_EQ(tr.box_body_contact_force, 0.0) << tr.box_body_contact_link.data();
+  EXPECT_STREQ(tr.box_body_contact_link.data(), "");
   // Sensor axes = hand axes; the pad normal is hand +y (right) / hand -y (left) and the box
   // pushes the hand back along -normal.
   EXPECT_NEAR(-f_r.y(), k * comp_r, 0.1 * k * comp_r);

@@ -75,6 +75,8 @@ void ToIdl(const TruthSample& t, pivot::robot::GroundTruth* out) {
   for (int i = 0; i < t.num_box_floor_contacts; ++i)
     ToIdl(t.box_floor_contacts[i], &out->box_floor_contacts()[i]);
   out->fell(t.fell);
+  out->box_body_contact_force(t.box_body_contact_force);
+  out->box_body_contact_link(t.box_body_contact_link.data());
 }
 
 }  // namespace sim

@@ -88,6 +88,13 @@ struct TruthSample {
   int num_box_floor_contacts = 0;
   std::array<Vec3, kMaxContacts> box_floor_contacts{};  // world points
   bool fell = false;  // waist below 0.4 m or tilted more than 45 degrees (the chest may pitch further)
+  // The box touched by robot links that no force sensor measures (arms, head, chest, legs:
+  // anything but the hands below the wrist sensors and the feet below the ankle ones). The
+  // controller and the estimator see the box only through the wrist sensors, so such a
+  // contact is a force on the box they cannot know about. Largest over the period's physics
+  // steps of the total normal force [N], and the link that carried most of it ("" if none).
+  double box_body_contact_force = 0.0;
+  std::array<char, 32> box_body_contact_link{};
 };
 
 // Abstract robot backend with an explicit lifecycle:
