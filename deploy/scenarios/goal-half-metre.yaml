@@ -15,3 +15,4 @@ expect:
   goals[0].error_m: {max: 0.02}
   goals[0].error_yaw_rad: {max: 0.05}
   box.final_tilt_rad: {max: 0.1}
+  box.max_body_contact_n: {max: 1.0}   # only the pads touch the box (no unsensed link)

@@ -32,3 +32,4 @@ expect:
   stepping.min_com_margin_m: {min: 0.01}
   stepping.max_hand_error_m: {max: 0.005}
   box.final_tilt_rad: {max: 0.1}
+  box.max_body_contact_n: {max: 1.0}   # only the pads touch the box (no unsensed link)

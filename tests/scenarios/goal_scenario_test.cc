@@ -27,6 +27,11 @@ const json& GoalsOf(const SceneRun& r, std::size_t n) {
   // The goal errors are taken when the goal ends; the box must still stand after the release.
   const json tilt = r.summary.is_object() ? r.summary.value("/box/final_tilt_rad"_json_pointer, json()) : json();
   EXPECT_TRUE(tilt.is_number() && tilt.get<double>() <= 0.1) << "the box does not stand upright at the end: " << tilt;
+  // Only the pads touch the box: every wrench the controller and the estimator see is theirs.
+  const json body = r.summary.is_object() ? r.summary.value("/box/max_body_contact_n"_json_pointer, json()) : json();
+  EXPECT_TRUE(body.is_number() && body.get<double>() <= 1.0)
+      << "robot links no force sensor sees pushed on the box: " << body << " N, "
+      << (r.summary.is_object() ? r.summary.value("/box/body_contact_link"_json_pointer, json()) : json());
   const json& goals = r.summary.is_object() && r.summary.contains("goals") ? r.summary["goals"] : none;
   EXPECT_TRUE(goals.is_array() && goals.size() == n) << goals;
   return goals;

@@ -48,6 +48,7 @@ bool ControllerOptions::IsValid(std::string* why) const {
   };
   pos(approach_duration, "approach_duration");
   pos(approach_gap, "approach_gap");
+  if (!std::isfinite(head_pitch)) err << "ControllerOptions.head_pitch must be finite; ";
   pos(grasp_force_tolerance, "grasp_force_tolerance");
   pos(grasp_timeout, "grasp_timeout");
   pos(grasp_trim_delay, "grasp_trim_delay");
@@ -618,6 +619,7 @@ void PivotController::Update(const ControllerInputs& in, ControllerOutputs* out)
           left_trim_ = 0.0;
           approach_r0_ = ik_.FramePose(ik_.right_hand_frame());
           approach_l0_ = ik_.FramePose(ik_.left_hand_frame());
+          targets_.head_pitch = o.head_pitch;
           message_ = "";
         }
         break;

@@ -38,6 +38,7 @@ bool WholeBodyIkOptions::IsValid(std::string* why) const {
   if (!(velocity_limit_fraction > 0.0 && velocity_limit_fraction <= 1.0))
     err << "velocity_limit_fraction must be in (0, 1]; ";
   if (!(std::isfinite(max_base_speed) && max_base_speed > 0.0)) err << "max_base_speed must be > 0; ";
+  if (!(std::isfinite(head_pitch_rate) && head_pitch_rate > 0.0)) err << "head_pitch_rate must be > 0; ";
   if (why != nullptr) *why = err.str();
   return err.str().empty();
 }
@@ -51,6 +52,7 @@ WholeBodyIk::WholeBodyIk(const robot_model::Model& model, const WholeBodyIkOptio
       f_lsole_(model.FrameIndex("l_sole")),
       f_waist_(model.FrameIndex("waist")),
       f_chest_(model.FrameIndex("chest")),
+      j_head_pitch_(model.JointIndex("hp")),
       posture_ref_(robot_model::Model::HalfSitting()),
       q_(robot_model::StandingConfiguration(model, robot_model::Model::HalfSitting())),
       data_(model),
@@ -208,6 +210,16 @@ WholeBodyIkSummary WholeBodyIk::Step(const WholeBodyTargets& t) {
       !(std::isfinite(t.waist_orientation_scale) && t.waist_orientation_scale >= 0.0)) {
     s.ok = false;
     return s;
+  }
+  if (std::isfinite(t.head_pitch)) {
+    double& q = q_[7 + j_head_pitch_];
+    const double goal = std::clamp(t.head_pitch, model_.lower_limits()[j_head_pitch_],
+                                   model_.upper_limits()[j_head_pitch_]);
+    const double step = options_.head_pitch_rate * options_.dt;
+    if (q != goal) {
+      q += std::clamp(goal - q, -step, step);
+      robot_model::ForwardKinematics(model_, q_, &data_);  // the CoM moves with the head
+    }
   }
   const double mass = data_.mass;
   const Eigen::Vector2d pg = data_.com.head<2>();

@@ -300,6 +300,43 @@ TEST(PivotController, TakesOverTheWaistHeightTargetAlongTheApproach) {
   EXPECT_NEAR(c.WaistHeightTarget(), in.base_pose.translation().z(), 1e-6);
 }
 
+// The head tilts back from the approach on (ControllerOptions::head_pitch), at the IK's
+// head_pitch_rate, and stays back; before the plan starts it stays where it stood.
+TEST(PivotController, TiltsTheHeadBackFromTheApproachOn) {
+  const auto& m = testing::TheModel();
+  ControllerOptions o;
+  ASSERT_LT(o.head_pitch, 0.0);
+  o.touchdown_load_fraction = 0.0;  // the kinematic plant carries no load (as RunPaperScene)
+  PivotController c(m, o);
+  const BoxGeometry box(0.2, 0.35, 1.2);
+  std::string why;
+  ASSERT_TRUE(c.LoadPlan(box, FloorPose{0.38, 0.0, 0.0}, pivot_geometry::PaperTable2Sequence(), &why)) << why;
+  testing::KinematicPlant plant(m);
+  const auto box_pose = pivot_geometry::BoxPose3::FromFloor(FloorPose{0.38, 0, 0});
+  const int hp = m.JointIndex("hp");
+  ControllerOutputs out;
+  for (int i = 0; i < 20; ++i) {
+    c.Update(plant.Sense(c, box, box_pose, o.grasp_height), &out);
+    plant.Apply(c, out);
+  }
+  EXPECT_EQ(out.q_command[hp], 0.0) << "idle: the head where it stood";
+  c.Start();
+  double prev = out.q_command[hp], max_change = 0.0;
+  for (int i = 0; i < 600; ++i) {  // 3 s: approach, grasp, the first incline
+    c.Update(plant.Sense(c, box, box_pose, o.grasp_height), &out);
+    plant.Apply(c, out);
+    max_change = std::max(max_change, std::abs(out.q_command[hp] - prev));
+    prev = out.q_command[hp];
+  }
+  ASSERT_NE(out.phase, Phase::kFault) << out.message;
+  EXPECT_NEAR(out.q_command[hp], o.head_pitch, 1e-9);
+  EXPECT_LE(max_change, o.ik.head_pitch_rate * o.dt + 1e-12) << "faster than head_pitch_rate";
+  ControllerOptions bad;
+  bad.head_pitch = NAN;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("head_pitch"), std::string::npos) << why;
+}
+
 TEST(PivotController, GraspSettlesOnABoxTheSqueezeDoesNotMove) {
   // The floor holds the box (each pad presses by its own compression): the right hand's
   // impedance law brings its force to f_xd, but the position-controlled left hand's press depth

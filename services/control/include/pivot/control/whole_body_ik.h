@@ -14,12 +14,13 @@
 // (rows of the centroidal momentum matrix / M = CoM Jacobian).
 //
 // Joints at a limit that the step would push through are pinned and the step re-solved; the neck
-// and the two 1-DoF hands are locked; every joint's change per step is bounded by its velocity
+// and the two 1-DoF hands are locked (the neck pitch can be set, WholeBodyTargets::head_pitch); every joint's change per step is bounded by its velocity
 // limit (the step is scaled uniformly, so the task direction is kept). No allocation: every
 // buffer is a member sized at construction.
 #pragma once
 
 #include <bitset>
+#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -63,6 +64,9 @@ struct WholeBodyIkOptions {
   // servo). (0, 1].
   double velocity_limit_fraction = 0.8;
   double max_base_speed = 0.5;  // [m/s] and [rad/s] bound on the base columns per step
+  // The neck is locked (no task uses it); WholeBodyTargets::head_pitch moves its pitch joint at
+  // this rate [rad/s], > 0, well under the joint's 5 rad/s.
+  double head_pitch_rate = 0.3;
   bool IsValid(std::string* why) const;
 };
 
@@ -79,6 +83,9 @@ struct WholeBodyTargets {
   double heading = 0.0;         // yaw of waist and chest [rad]; both kept upright
   // This step's multiple of WholeBodyIkOptions::waist_orientation_weight (finite, >= 0).
   double waist_orientation_scale = 1.0;
+  // Neck pitch to move to [rad, + forward], clamped to the joint's limits; NaN keeps it where it
+  // is. Not a task: the locked joint is set directly, at WholeBodyIkOptions::head_pitch_rate.
+  double head_pitch = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct WholeBodyIkSummary {
@@ -132,6 +139,7 @@ class WholeBodyIk {
   const robot_model::Model& model_;
   WholeBodyIkOptions options_;
   int f_rhand_, f_lhand_, f_rsole_, f_lsole_, f_waist_, f_chest_;
+  int j_head_pitch_;  // joint index of the neck pitch (locked)
   std::bitset<robot_model::kNumJoints> locked_;
   robot_model::JointVector posture_ref_;
   robot_model::ConfigVector q_;
