@@ -628,12 +628,15 @@ void BulletBackend::Impl::PhysicsStep(const BulletOptions& o, double alpha) {
   }
   box_floor_contacts = box_floor;
   truth.num_box_floor_contacts = box_floor;
-  double total = 0.0;
+  double total = 0.0, largest_force = 0.0;
   int largest = -1;
   for (int body = 0; body < static_cast<int>(body_contact_force.size()); ++body) {
     const double f = body_contact_force[body];
     total += f;
-    if (f > 0.0 && (largest < 0 || f > body_contact_force[largest])) largest = body;
+    if (f > largest_force) {
+      largest_force = f;
+      largest = body;
+    }
     body_contact_force[body] = 0.0;
   }
   if (total > body_contact_max) {
