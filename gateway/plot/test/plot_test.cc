@@ -105,6 +105,8 @@ void WriteRecording(const std::string& path, const Options& o) {
       g["com"] = V(data.com.x(), data.com.y(), data.com.z());
       g["box_mass"] = 3.0;
       g["box_com"] = V(0.0, 0.0, 0.6);
+      g["box_body_contact_force"] = 0.0;
+      g["box_body_contact_link"] = "";
       g["box_floor_contacts"] = json::array({V(kBoxX0 - 0.1, -0.175, 0), V(kBoxX0 + 0.1, 0.175, 0)});
       g["fell"] = false;
       const auto bytes = pivot::idl_codec::Encode(truth_type, g);

@@ -446,6 +446,8 @@ TEST(IdlCodecCdr, GroundTruthSequenceValues) {
     v.z(0.0);
     t.box_floor_contacts().push_back(v);
   }
+  t.box_body_contact_force(12.5);
+  t.box_body_contact_link("r_wrist_yaw");
   t.fell(false);
   const Bytes bytes = SerializeObject<robot::GroundTruthPubSubType>(t);
   const Type& type = Project().Get("pivot::robot::GroundTruth");
@@ -453,6 +455,8 @@ TEST(IdlCodecCdr, GroundTruthSequenceValues) {
   ASSERT_EQ(j["box_floor_contacts"].size(), 3u);
   EXPECT_EQ(j["box_floor_contacts"][2]["x"].get<double>(), 0.1 * 2);
   EXPECT_EQ(j["box_mass"], 3.0);
+  EXPECT_EQ(j["box_body_contact_force"], 12.5);
+  EXPECT_EQ(j["box_body_contact_link"], "r_wrist_yaw");
   EXPECT_EQ(j["fell"], false);
   EXPECT_EQ(Encode(type, j), bytes);
 }
