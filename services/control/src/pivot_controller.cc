@@ -48,7 +48,7 @@ bool ControllerOptions::IsValid(std::string* why) const {
   };
   pos(approach_duration, "approach_duration");
   pos(approach_gap, "approach_gap");
-  if (!std::isfinite(head_pitch)) err << "ControllerOptions.head_pitch must be finite; ";
+  if (std::isinf(head_pitch)) err << "ControllerOptions.head_pitch must be finite or NaN (keep); ";
   pos(grasp_force_tolerance, "grasp_force_tolerance");
   pos(grasp_timeout, "grasp_timeout");
   pos(grasp_trim_delay, "grasp_trim_delay");

@@ -300,12 +300,12 @@ TEST(PivotController, TakesOverTheWaistHeightTargetAlongTheApproach) {
   EXPECT_NEAR(c.WaistHeightTarget(), in.base_pose.translation().z(), 1e-6);
 }
 
-// The head tilts back from the approach on (ControllerOptions::head_pitch), at the IK's
-// head_pitch_rate, and stays back; before the plan starts it stays where it stood.
+// ControllerOptions::head_pitch (here the head tilted back) is taken from the approach on, at the
+// IK's head_pitch_rate, and held; before the plan starts the head stays where it stood.
 TEST(PivotController, TiltsTheHeadBackFromTheApproachOn) {
   const auto& m = testing::TheModel();
   ControllerOptions o;
-  ASSERT_LT(o.head_pitch, 0.0);
+  o.head_pitch = -0.5;
   o.touchdown_load_fraction = 0.0;  // the kinematic plant carries no load (as RunPaperScene)
   PivotController c(m, o);
   const BoxGeometry box(0.2, 0.35, 1.2);
@@ -331,8 +331,9 @@ TEST(PivotController, TiltsTheHeadBackFromTheApproachOn) {
   ASSERT_NE(out.phase, Phase::kFault) << out.message;
   EXPECT_NEAR(out.q_command[hp], o.head_pitch, 1e-9);
   EXPECT_LE(max_change, o.ik.head_pitch_rate * o.dt + 1e-12) << "faster than head_pitch_rate";
+  EXPECT_TRUE(std::isnan(ControllerOptions().head_pitch)) << "the default keeps the neck as it stands";
   ControllerOptions bad;
-  bad.head_pitch = NAN;
+  bad.head_pitch = INFINITY;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("head_pitch"), std::string::npos) << why;
 }

@@ -104,16 +104,16 @@ TEST(PhysicsLoop, PaperTable2AndAStepPairInBulletWithoutAllocating) {
 // ControllerOptions::load_ramp_duration (off by default): the load moves between floor and
 // hands while the box is flat and the clock holds, and the hands carry the box from one
 // primitive into the next. Table 2 then lands within 5 mm of the plan (1.3 mm) and p_s stays
-// within 16 mm (15.5 mm since the head tilts back, 25 Dec; 13.0 mm before, with the sideways
-// waist law on the reference CoM, 11.5 mm on the measured one; 16.2 mm without ramps; the figure
-// moves by +-2 mm with any change of the loop, control README); the 10 mm is not met.
+// within 14 mm (13.0 mm with the sideways waist law on the reference CoM, 11.5 mm on the
+// measured one; 15.5 mm with the head tilted back, ControllerOptions::head_pitch -0.5; 16.6 mm
+// without ramps); the 10 mm is not met either way.
 TEST(PhysicsLoop, PaperTable2WithLoadRampsTracksThePlanCloser) {
   pivot::control_loop::ControlLoopOptions options;
   options.controller.load_ramp_duration = 0.3;
   const Table2Run r = RunTable2(options);
   ExpectTable2Done(r);
   EXPECT_LE(std::abs(r.err_x), 0.005);
-  EXPECT_LE(r.max_ps_error, 0.016);
+  EXPECT_LE(r.max_ps_error, 0.014);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cmath>  // M_PI in option defaults, std::nan
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,12 +51,14 @@ struct ControllerOptions {
   double grasp_height = 0.62;    // contact height above the box bottom [m] (paper §5)
   double approach_duration = 1.0;  // [s] hands from where they are to the pre-grasp poses
   double approach_gap = 0.03;      // pre-grasp distance off each face [m]
-  // Neck pitch from the approach on [rad, + forward; URDF range -0.52 ... 0.79]: the head
-  // tilted back. The chest leans 30-38 deg over the box in a grasp at 0.62 m, and an upright
-  // head then hits the top of a 1.2 m box (the truth's unsensed-contact figure, 25 Dec: up to
-  // 154 N for 1.1 s in heavy-offcentre's step, 94 N in straight-carry's), a force on the box
-  // that no sensor shows. Moved at WholeBodyIkOptions::head_pitch_rate; finite.
-  double head_pitch = -0.5;
+  // Neck pitch from the approach on [rad, + forward; URDF range -0.52 ... 0.79], moved at
+  // WholeBodyIkOptions::head_pitch_rate; NaN (default) leaves the neck where it stands. The chest leans 30-38 deg over the box in a
+  // grasp at 0.62 m, and the upright head can then touch the top of a 1.2 m box (the truth's
+  // unsensed-contact figure, 25 Dec: 154 N for 1.1 s in heavy-offcentre's step, 94 N in
+  // straight-carry's). -0.5 (tilted back) removes those, but over goal-lateral's noise seeds
+  // 1-10 it had the wrists on the box in 6 seeds (4 upright) and one goal ABORTED (none
+  // upright): the default stays upright (control README, known limits).
+  double head_pitch = std::numeric_limits<double>::quiet_NaN();
   double left_press_depth = 0.005; // left hand position target into its face [m]: the pad
                                    // compression at f_xd, so both hands squeeze without the
                                    // box having to slide against floor friction
