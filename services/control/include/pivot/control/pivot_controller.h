@@ -52,8 +52,8 @@ struct ControllerOptions {
   double approach_duration = 1.0;  // [s] hands from where they are to the pre-grasp poses
   double approach_gap = 0.03;      // pre-grasp distance off each face [m]
   // Neck pitch from the approach on [rad, + forward; URDF range -0.52 ... 0.79], moved at
-  // WholeBodyIkOptions::head_pitch_rate; NaN (default) leaves the neck where it stands. The chest leans 30-38 deg over the box in a
-  // grasp at 0.62 m, and the upright head can then touch the top of a 1.2 m box (the truth's
+  // WholeBodyIkOptions::head_pitch_rate; NaN (default) leaves the neck where it stands. The
+  // chest leans 30-38 deg over the box in a grasp at 0.62 m, and the upright head can then touch the top of a 1.2 m box (the truth's
   // unsensed-contact figure, 25 Dec: 154 N for 1.1 s in heavy-offcentre's step, 94 N in
   // straight-carry's). -0.5 (tilted back) removes those, but over goal-lateral's noise seeds
   // 1-10 it had the wrists on the box in 6 seeds (4 upright) and one goal ABORTED (none

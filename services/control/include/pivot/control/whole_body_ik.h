@@ -14,7 +14,8 @@
 // (rows of the centroidal momentum matrix / M = CoM Jacobian).
 //
 // Joints at a limit that the step would push through are pinned and the step re-solved; the neck
-// and the two 1-DoF hands are locked (the neck pitch can be set, WholeBodyTargets::head_pitch); every joint's change per step is bounded by its velocity
+// and the two 1-DoF hands are locked (the neck pitch can be set, WholeBodyTargets::head_pitch);
+// every joint's change per step is bounded by its velocity
 // limit (the step is scaled uniformly, so the task direction is kept). No allocation: every
 // buffer is a member sized at construction.
 #pragma once
